@@ -238,11 +238,14 @@ fn a_byte_that_is_not_utf8() {
         .0;
     bytes[line_3 + 3] = 0xff;
     let path = write(&dir, "take.csv", &bytes);
-    fails(
-        &info(&path),
-        "take.csv",
-        "line 3: byte 0xff at column 3 is not UTF-8",
-    );
+    // In a number: not a number (the byte shown as the replacement character).
+    let line = fails(&info(&path), "take.csv", "line 3: column 2: '");
+    assert!(line.contains("' is not a number"), "{line}");
+    // In the header: not text.
+    let mut bytes = Table::sample().text().into_bytes();
+    bytes[11] = 0xff;
+    let path = write(&dir, "header.csv", &bytes);
+    fails(&info(&path), "header.csv", "line 1: not UTF-8 text");
 }
 
 #[test]
@@ -1002,7 +1005,7 @@ fn a_marker_set_file_with_an_unknown_label_role_or_value() {
     fails(
         &run("preset = \"paper32\"\n[roles]\nwaist_back = \"NOPE\"\n"),
         "01_sashi_ogi.csv",
-        "marker set: 'paper32 (customised)' cannot be filled from this file's labels: waist_back needs NOPE",
+        "marker set: 'paper32 (customised)' does not fit this file: waist_back needs NOPE",
     );
     fails(
         &run("[roles]\nwaist_butt = \"19\"\n"),

@@ -229,25 +229,44 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
     let live = Live::start(WatchSettings::new(dir));
     live.wait_until("the watcher listed the folder", |app| app.mode.is_some());
 
-    // A long session keeps the worker busy; the others queue behind it.
+    // Long sessions keep the worker busy (one at a time); the others queue behind.
     let long = long_session_text();
-    drop_in(&folder.join("a_long.csv"), &long);
-    live.wait_until("the long one analysed", |app| {
-        row(&rows(app), "fuji_musume/a_long.csv").is_some_and(|r| r.status == "analysing")
+    let longs = ["a_long1.csv", "a_long2.csv", "a_long3.csv"];
+    for n in longs {
+        drop_in(&folder.join(n), &long);
+    }
+    // The first one analysed changes at once: its analysis is cancelled and it is
+    // analysed again, once complete, for its new content.
+    let mut busy = String::new();
+    live.wait_until("a long one analysed", |app| {
+        rows(app).iter().any(|r| r.status == "analysing")
     });
+    if let Some(r) = rows(&live.app()).iter().find(|r| r.status == "analysing") {
+        busy = r.name.trim_start_matches("fuji_musume/").to_string();
+    }
+    let shorter_len = long.len() - long.len() / 3;
+    let cut_at = long[..shorter_len]
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .unwrap()
+        + 1;
+    drop_in(&folder.join(&busy), &long[..cut_at]);
     let take = sample_session("fuji_musume", "s1_take1.csv");
     let other = sample_session("fuji_musume", "s2_take1.csv");
-    for n in [
+    let five = [
         "gone.csv",
         "cut.csv",
         "header.csv",
         "replaced.csv",
         "kept.csv",
-    ] {
+    ];
+    for n in five {
         drop_in(&folder.join(n), &take);
     }
-    live.wait_until("all five queued behind it", |app| {
-        rows(app).iter().filter(|r| r.status == "queued").count() == 5
+    live.wait_until("all five queued behind them", |app| {
+        let r = rows(app);
+        five.iter()
+            .all(|n| row(&r, &format!("fuji_musume/{n}")).is_some_and(|r| r.status == "queued"))
     });
     std::fs::remove_file(folder.join("gone.csv")).unwrap();
     drop_in(&folder.join("cut.csv"), &take[..take.len() / 2]);
@@ -255,19 +274,9 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
     drop_in(&folder.join("header.csv"), &take[..header_end]);
     drop_in(&folder.join("replaced.csv"), &other);
 
-    // The long one changes while it is analysed: its analysis is cancelled and it
-    // is analysed again, once complete.
-    let shorter_len = long.len() - long.len() / 3;
-    let cut_at = long[..shorter_len]
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .unwrap()
-        + 1;
-    drop_in(&folder.join("a_long.csv"), &long[..cut_at]);
-
     live.wait_until("everything settled", |app| {
         let r = rows(app);
-        r.len() == 5
+        r.len() == 7
             && r.iter()
                 .all(|r| r.status == "done" || r.status.starts_with("error"))
     });
@@ -295,19 +304,22 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
         other.len() as u64
     );
     assert_eq!(status("fuji_musume/kept.csv"), "done");
-    // The long one: analysed for its final content only.
-    assert_eq!(status("fuji_musume/a_long.csv"), "done");
+    // The long one changed while analysed: done, for its final content only.
+    for n in longs {
+        assert_eq!(status(&format!("fuji_musume/{n}")), "done");
+    }
+    let stem = busy.trim_end_matches(".csv");
     assert_eq!(
-        report_on_disk(dir, "fuji_musume", "a_long")
+        report_on_disk(dir, "fuji_musume", stem)
             .unwrap()
             .session
             .file_size,
         cut_at as u64
     );
     let log = live.log();
-    let long_path = folder.join("a_long.csv");
-    assert!(log.started[&long_path] >= 2, "{:?}", log.started);
-    assert_eq!(log.analysed[&long_path], 1, "{:?}", log.analysed);
+    let busy_path = folder.join(&busy);
+    assert!(log.started[&busy_path] >= 2, "{:?}", log.started);
+    assert_eq!(log.analysed[&busy_path], 1, "{:?}", log.analysed);
     drop(log);
     live.stop();
 }

@@ -95,85 +95,79 @@ fn parse_header(cells: &csv::StringRecord, line: usize) -> Result<Header, ReadEr
     Ok(Header { has_frame, labels })
 }
 
-fn parse_cell(cell: &str, line: usize, column: usize) -> Result<f32, ReadError> {
-    let cell = cell.trim();
-    if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
-        return Ok(f32::NAN);
+/// A number cell; NaN for a missing sample. Parsed as f64 so that a long time column
+/// keeps its printed precision (the rate is measured from it).
+fn parse_cell(cell: &[u8], line: usize, column: usize) -> Result<f64, ReadError> {
+    let cell = cell.trim_ascii();
+    if cell.is_empty() || cell.eq_ignore_ascii_case(b"nan") {
+        return Ok(f64::NAN);
     }
-    cell.parse::<f32>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| {
-            ReadError::syntax(line, format!("column {column}: '{cell}' is not a number"))
-        })
-}
-
-fn parse_time(cell: &str, line: usize, column: usize) -> Result<f64, ReadError> {
-    let cell = cell.trim();
-    if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
-        return Err(ReadError::syntax(line, "the time cell is empty"));
-    }
-    cell.parse::<f64>()
+    fast_float2::parse::<f64, _>(cell)
         .ok()
         .filter(|v| v.is_finite())
         .ok_or_else(|| {
             ReadError::syntax(
                 line,
-                format!("column {column}: time '{cell}' is not a number"),
+                format!(
+                    "column {column}: '{}' is not a number",
+                    String::from_utf8_lossy(cell)
+                ),
             )
         })
 }
 
-/// The line and column of the first byte that is not UTF-8, for the error.
-fn not_utf8(bytes: &[u8], e: std::str::Utf8Error) -> ReadError {
-    let before = &bytes[..e.valid_up_to()];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let column = before.len()
-        - before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |i| i + 1)
-        + 1;
-    ReadError::syntax(
-        line,
-        format!(
-            "byte {} at column {column} is not UTF-8 text (furi CSV is UTF-8)",
-            bytes
-                .get(e.valid_up_to())
-                .map_or("?".to_string(), |b| format!("0x{b:02x}"))
-        ),
-    )
+/// Reads a native CSV file from memory.
+pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
+    read_from(bytes)
 }
 
-/// Reads a native CSV file.
-pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| not_utf8(bytes, e))?;
-    let text = text.trim_start_matches('\u{feff}');
-    let skipped = text
-        .lines()
-        .take_while(|l| l.trim().is_empty() || l.trim_start().starts_with('#'))
-        .count();
-    let body_start: usize = text.split_inclusive('\n').take(skipped).map(str::len).sum();
+/// Reads a native CSV file from a stream, one row at a time, so that a long take is
+/// never held in memory as text.
+pub fn read_from(source: impl std::io::Read) -> Result<Recording, ReadError> {
+    read_from_sized(source, 0)
+}
+
+/// [`read_from`] for a stream of about `size_hint` bytes: room for the samples is
+/// reserved once (never touched beyond what the file fills), instead of growing by
+/// doubling, which would hold two copies at the peak.
+pub fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Recording, ReadError> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(&text.as_bytes()[body_start..]);
-    let mut rows = reader.records();
-    let header_line = skipped + 1;
-    let header = match rows.next() {
-        Some(Ok(r)) => parse_header(&r, header_line)?,
-        Some(Err(e)) => return Err(ReadError::syntax(header_line, e.to_string())),
-        None => return Err(ReadError::invalid("no header line")),
+        .comment(Some(b'#'))
+        .from_reader(source);
+    // Byte records: the numbers are ASCII, and UTF-8 checks on every cell cost more
+    // than the parsing.
+    let mut row = csv::ByteRecord::new();
+    let line_of = |row: &csv::ByteRecord| row.position().map_or(0, |p| p.line() as usize);
+    let csv_error = |e: csv::Error| match e.kind() {
+        csv::ErrorKind::Utf8 { pos, .. } => ReadError::syntax(
+            pos.as_ref().map_or(0, |p| p.line() as usize),
+            "not UTF-8 text",
+        ),
+        csv::ErrorKind::Io(_) => ReadError::Io(std::io::Error::other(e.to_string())),
+        _ => ReadError::syntax(e.position().map_or(0, |p| p.line() as usize), e.to_string()),
+    };
+    let header = loop {
+        if !reader.read_byte_record(&mut row).map_err(csv_error)? {
+            return Err(ReadError::invalid("no header line"));
+        }
+        if !row.iter().all(|c| c.trim_ascii().is_empty()) {
+            let line = line_of(&row);
+            let text = csv::StringRecord::from_byte_record(row.clone())
+                .map_err(|_| ReadError::syntax(line, "not UTF-8 text"))?;
+            break parse_header(&text, line)?;
+        }
     };
     let time_col = usize::from(header.has_frame);
     let width = time_col + 1 + header.labels.len() * 3;
+    // A sample is at least "x,y,z," with one digit each: the hint's bound on samples.
+    let most_samples = usize::try_from(size_hint / 6).unwrap_or(0);
     let mut times = Vec::new();
-    let mut positions = Vec::new();
-    for (i, row) in rows.enumerate() {
-        let line = header_line + 1 + i;
-        let row = row.map_err(|e| ReadError::syntax(line, e.to_string()))?;
-        if row.iter().all(|c| c.trim().is_empty()) {
+    let mut positions = Vec::with_capacity(most_samples);
+    while reader.read_byte_record(&mut row).map_err(csv_error)? {
+        let line = line_of(&row);
+        if row.iter().all(|c| c.trim_ascii().is_empty()) {
             continue;
         }
         if row.len() != width {
@@ -182,16 +176,17 @@ pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
                 format!("{} cells, the header has {width}", row.len()),
             ));
         }
-        // In f64: an f32 time is off by 0.1 ms after 20 minutes, and the rate from it
-        // by parts per million.
-        let time = parse_time(&row[time_col], line, time_col + 1)?;
+        let time = parse_cell(&row[time_col], line, time_col + 1)?;
+        if time.is_nan() {
+            return Err(ReadError::syntax(line, "the time cell is empty"));
+        }
         times.push(time);
         for m in 0..header.labels.len() {
             let c = time_col + 1 + m * 3;
             positions.push(Vec3::new(
-                parse_cell(&row[c], line, c + 1)?,
-                parse_cell(&row[c + 1], line, c + 2)?,
-                parse_cell(&row[c + 2], line, c + 3)?,
+                parse_cell(&row[c], line, c + 1)? as f32,
+                parse_cell(&row[c + 1], line, c + 2)? as f32,
+                parse_cell(&row[c + 2], line, c + 3)? as f32,
             ));
         }
     }
