@@ -510,9 +510,21 @@ fn a_file_that_cannot_be_read_is_an_error_on_its_row() {
         }
     }
     open(&folder.join("readable.csv"), 0o644);
+    // Copies of the binaries where the other user can run them (the build folder
+    // may be in a home it cannot enter).
+    let bins = tempfile::tempdir().unwrap();
+    open(bins.path(), 0o755);
+    let copy = |from: &Path| {
+        let to = bins.path().join(from.file_name().unwrap());
+        std::fs::copy(from, &to).unwrap();
+        open(&to, 0o755);
+        to
+    };
+    let test_exe = copy(&std::env::current_exe().unwrap());
+    let furi_exe = copy(Path::new(env!("CARGO_BIN_EXE_furi")));
     let out = Command::new(setpriv)
         .args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"])
-        .arg(std::env::current_exe().unwrap())
+        .arg(&test_exe)
         .args(["--exact", "unreadable_child", "--ignored", "--nocapture"])
         .env("FURI_UNREADABLE_DIR", dir)
         .env("HOME", "/tmp")
@@ -526,7 +538,7 @@ fn a_file_that_cannot_be_read_is_an_error_on_its_row() {
     // And the command line says the same in one line.
     let out = Command::new(setpriv)
         .args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"])
-        .arg(env!("CARGO_BIN_EXE_furi"))
+        .arg(&furi_exe)
         .arg("info")
         .arg(folder.join("locked.csv"))
         .output()
