@@ -302,8 +302,8 @@ pub fn analyze_prepared(
                 "the furi span is shorter than two frames",
             ));
         }
-        let session_frames = session_sets[index].features.frames();
-        if ref_features.frames() > session_frames && ref_features.frames() <= 2 * session_frames {
+        let coarse_n = session_sets[index].features.frames();
+        if ref_features.frames() > coarse_n && ref_features.frames() <= 2 * coarse_n {
             story_warnings.push(format!(
                 "the session ({:.2} s) is shorter than the teacher's furi '{}' ({:.2} s): it cannot be found whole",
                 rate.duration_of(Frames(n)).0,
@@ -311,7 +311,7 @@ pub fn analyze_prepared(
                 reference.duration().0
             ));
         }
-        if ref_features.frames() > 2 * session_frames {
+        if ref_features.frames() > 2 * coarse_n {
             return Err(fail(AnalysisError::Invalid(format!(
                 "the session ({:.2} s) is less than half as long as the teacher's furi '{}' ({:.2} s)",
                 rate.duration_of(Frames(n)).0,

@@ -238,14 +238,20 @@ fn a_byte_that_is_not_utf8() {
         .0;
     bytes[line_3 + 3] = 0xff;
     let path = write(&dir, "take.csv", &bytes);
-    // In a number: not a number (the byte shown as the replacement character).
-    let line = fails(&info(&path), "take.csv", "line 3: column 2: '");
-    assert!(line.contains("' is not a number"), "{line}");
-    // In the header: not text.
+    fails(
+        &info(&path),
+        "take.csv",
+        "line 3: byte 0xff at column 3 is not UTF-8",
+    );
+    // In the header too.
     let mut bytes = Table::sample().text().into_bytes();
     bytes[11] = 0xff;
     let path = write(&dir, "header.csv", &bytes);
-    fails(&info(&path), "header.csv", "line 1: not UTF-8 text");
+    fails(
+        &info(&path),
+        "header.csv",
+        "line 1: byte 0xff at column 12 is not UTF-8",
+    );
 }
 
 #[test]

@@ -116,6 +116,36 @@ fn parse_cell(cell: &[u8], line: usize, column: usize) -> Result<f64, ReadError>
         })
 }
 
+/// A row's bytes must be UTF-8; the error names the first byte that is not, by its
+/// column in the line.
+fn check_utf8(row: &csv::ByteRecord, line: usize) -> Result<(), ReadError> {
+    let Err(e) = std::str::from_utf8(row.as_slice()) else {
+        return Ok(());
+    };
+    let bad = e.valid_up_to();
+    // `as_slice` holds the fields without their delimiters: add one per field before.
+    let mut seen = 0;
+    let mut delimiters = 0;
+    for field in row.iter() {
+        if bad < seen + field.len() {
+            break;
+        }
+        seen += field.len();
+        delimiters += 1;
+    }
+    let byte = row
+        .as_slice()
+        .get(bad)
+        .map_or("?".to_string(), |b| format!("0x{b:02x}"));
+    Err(ReadError::syntax(
+        line,
+        format!(
+            "byte {byte} at column {} is not UTF-8 text (furi CSV is UTF-8)",
+            bad + delimiters + 1
+        ),
+    ))
+}
+
 /// Reads a native CSV file from memory.
 pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
     read_from(bytes)
@@ -154,6 +184,7 @@ pub fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Rec
         }
         if !row.iter().all(|c| c.trim_ascii().is_empty()) {
             let line = line_of(&row);
+            check_utf8(&row, line)?;
             let text = csv::StringRecord::from_byte_record(row.clone())
                 .map_err(|_| ReadError::syntax(line, "not UTF-8 text"))?;
             break parse_header(&text, line)?;
@@ -170,6 +201,7 @@ pub fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Rec
         if row.iter().all(|c| c.trim_ascii().is_empty()) {
             continue;
         }
+        check_utf8(&row, line)?;
         if row.len() != width {
             return Err(ReadError::syntax(
                 line,
