@@ -330,6 +330,7 @@ proptest! {
         match prepare_recording(Path::new("random.trc"), rec, &options) {
             Ok(prepared) => {
                 prop_assert_eq!(prepared.body.frame_count(), frames);
+                prop_assert_eq!(prepared.angles.frame_count(), frames);
             }
             Err(e) => {
                 let text = e.to_string();
