@@ -243,6 +243,15 @@ fn a_byte_that_is_not_utf8() {
         "take.csv",
         "line 3: byte 0xff at column 3 is not UTF-8",
     );
+    // In the header too.
+    let mut bytes = Table::sample().text().into_bytes();
+    bytes[11] = 0xff;
+    let path = write(&dir, "header.csv", &bytes);
+    fails(
+        &info(&path),
+        "header.csv",
+        "line 1: byte 0xff at column 12 is not UTF-8",
+    );
 }
 
 #[test]

@@ -386,7 +386,7 @@ pub fn reference_file(report: &Report, index: usize, layout: &CaptureLayout) -> 
     .find(|p| p.is_file())
 }
 
-/// Writes the report's JSON and CSV atomically, creating reports/<story>/ if needed.
+/// Writes the report's CSV and JSON atomically, creating reports/<story>/ if needed.
 pub fn write_report(report: &Report, paths: &ReportPaths) -> Result<(), String> {
     let write = |path: &Path, text: String| -> Result<(), String> {
         if let Some(dir) = path.parent() {
@@ -396,8 +396,10 @@ pub fn write_report(report: &Report, paths: &ReportPaths) -> Result<(), String> 
         report::write_atomic(path, text.as_bytes())
             .map_err(|e| format!("report not written: {}: {e}", path.display()))
     };
-    write(&paths.json, report.to_json())?;
-    write(&paths.csv, report.furi_csv())
+    // The CSV first: the JSON is what says a report is there and current, so once it
+    // is, its CSV is too.
+    write(&paths.csv, report.furi_csv())?;
+    write(&paths.json, report.to_json())
 }
 
 /// An error as one line for a session's row: without the session's own path (the row
