@@ -11,6 +11,7 @@
 mod support;
 
 use furi::app::config::WatchSettings;
+use furi::app::gate::WorkerGate;
 use furi::report::{self, Report};
 use std::collections::BTreeMap;
 use std::os::unix::fs::{MetadataExt, PermissionsExt, symlink};
@@ -207,53 +208,34 @@ fn a_reports_folder_that_cannot_be_written_loses_no_session_and_is_retried() {
     live.stop();
 }
 
-/// A session long enough to still be analysed when a test changes it (seconds of
-/// work): twenty minutes of the synthetic dancer, made once.
-fn long_session_text() -> Vec<u8> {
-    static TEXT: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
-    TEXT.get_or_init(|| {
-        let rec = furi::synth::long_session(7, furi::units::Hz(60.0), furi::units::Seconds(1200.0))
-            .unwrap();
-        let mut out = Vec::new();
-        furi::readers::native_csv::write(&rec, &mut out).unwrap();
-        out
-    })
-    .clone()
+/// A live app whose analyses wait at a closed gate, so that a test can hold a
+/// session in "analysing" and queue others behind it.
+fn gated(dir: &Path) -> (Live, WorkerGate) {
+    let gate = WorkerGate::closed();
+    let mut settings = WatchSettings::new(dir);
+    settings.gate = Some(gate.clone());
+    let live = Live::start(settings);
+    live.wait_until("the watcher listed the folder", |app| app.mode.is_some());
+    (live, gate)
+}
+
+fn status_of(app: &furi::app::tui::state::App, name: &str) -> Option<String> {
+    row(&rows(app), name).map(|r| r.status.clone())
 }
 
 #[test]
-#[ignore = "needs the worker busy for seconds on one session; since matching runs at 30 Hz a 20-minute take is analysed too fast for five files to queue behind it (run with --ignored on a slow machine)"]
 fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
     let tmp = capture_folder();
     let dir = tmp.path();
     let folder = dir.join("sessions/fuji_musume");
-    let live = Live::start(WatchSettings::new(dir));
-    live.wait_until("the watcher listed the folder", |app| app.mode.is_some());
+    let (live, gate) = gated(dir);
 
-    // Long sessions keep the worker busy (one at a time); the others queue behind.
-    let long = long_session_text();
-    let longs = ["a_long1.csv", "a_long2.csv", "a_long3.csv"];
-    for n in longs {
-        drop_in(&folder.join(n), &long);
-    }
-    // The first one analysed changes at once: its analysis is cancelled and it is
-    // analysed again, once complete, for its new content.
-    let mut busy = String::new();
-    live.wait_until("a long one analysed", |app| {
-        rows(app).iter().any(|r| r.status == "analysing")
-    });
-    if let Some(r) = rows(&live.app()).iter().find(|r| r.status == "analysing") {
-        busy = r.name.trim_start_matches("fuji_musume/").to_string();
-    }
-    let shorter_len = long.len() - long.len() / 3;
-    let cut_at = long[..shorter_len]
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .unwrap()
-        + 1;
-    drop_in(&folder.join(&busy), &long[..cut_at]);
     let take = sample_session("fuji_musume", "s1_take1.csv");
     let other = sample_session("fuji_musume", "s2_take1.csv");
+    drop_in(&folder.join("busy.csv"), &take);
+    live.wait_until("the first one held in analysis", |app| {
+        status_of(app, "fuji_musume/busy.csv").as_deref() == Some("analysing")
+    });
     let five = [
         "gone.csv",
         "cut.csv",
@@ -264,20 +246,26 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
     for n in five {
         drop_in(&folder.join(n), &take);
     }
-    live.wait_until("all five queued behind them", |app| {
-        let r = rows(app);
+    live.wait_until("all five queued behind it", |app| {
         five.iter()
-            .all(|n| row(&r, &format!("fuji_musume/{n}")).is_some_and(|r| r.status == "queued"))
+            .all(|n| status_of(app, &format!("fuji_musume/{n}")).as_deref() == Some("queued"))
     });
     std::fs::remove_file(folder.join("gone.csv")).unwrap();
     drop_in(&folder.join("cut.csv"), &take[..take.len() / 2]);
     let header_end = take.iter().position(|&b| b == b'\n').unwrap() + 1;
     drop_in(&folder.join("header.csv"), &take[..header_end]);
     drop_in(&folder.join("replaced.csv"), &other);
+    // The one in analysis changes: its analysis is cancelled, and it is analysed
+    // again once complete, for its new content.
+    drop_in(&folder.join("busy.csv"), &other);
+    live.wait_until("the change to the held one seen", |app| {
+        status_of(app, "fuji_musume/busy.csv").is_some_and(|s| s != "analysing")
+    });
+    gate.open();
 
     live.wait_until("everything settled", |app| {
         let r = rows(app);
-        r.len() == 7
+        r.len() == 5
             && r.iter()
                 .all(|r| r.status == "done" || r.status.starts_with("error"))
     });
@@ -292,35 +280,22 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
         status("fuji_musume/header.csv").contains("0 frames"),
         "{r:#?}"
     );
-    assert_eq!(status("fuji_musume/replaced.csv"), "done");
-    assert_eq!(
-        row(&r, "fuji_musume/replaced.csv").unwrap().report_size,
-        Some(other.len() as u64)
-    );
-    assert_eq!(
-        report_on_disk(dir, "fuji_musume", "replaced")
-            .unwrap()
-            .session
-            .file_size,
-        other.len() as u64
-    );
-    assert_eq!(status("fuji_musume/kept.csv"), "done");
-    // The long one changed while analysed: done, for its final content only.
-    for n in longs {
-        assert_eq!(status(&format!("fuji_musume/{n}")), "done");
+    for replaced in ["replaced", "busy"] {
+        let name = format!("fuji_musume/{replaced}.csv");
+        assert_eq!(status(&name), "done");
+        assert_eq!(
+            row(&r, &name).unwrap().report_size,
+            Some(other.len() as u64)
+        );
+        let on_disk = report_on_disk(dir, "fuji_musume", replaced).unwrap();
+        assert_eq!(on_disk.session.file_size, other.len() as u64);
     }
-    let stem = busy.trim_end_matches(".csv");
-    assert_eq!(
-        report_on_disk(dir, "fuji_musume", stem)
-            .unwrap()
-            .session
-            .file_size,
-        cut_at as u64
-    );
+    assert_eq!(status("fuji_musume/kept.csv"), "done");
     let log = live.log();
-    let busy_path = folder.join(&busy);
-    assert!(log.started[&busy_path] >= 2, "{:?}", log.started);
-    assert_eq!(log.analysed[&busy_path], 1, "{:?}", log.analysed);
+    let busy = folder.join("busy.csv");
+    assert!(log.started[&busy] >= 2, "{:?}", log.started);
+    assert_eq!(log.analysed[&busy], 1, "{:?}", log.analysed);
+    assert!(!log.analysed.contains_key(&folder.join("gone.csv")));
     drop(log);
     live.stop();
 }
@@ -330,24 +305,25 @@ fn a_session_deleted_while_analysed_leaves_no_report() {
     let tmp = capture_folder();
     let dir = tmp.path();
     let folder = dir.join("sessions/fuji_musume");
-    let live = Live::start(WatchSettings::new(dir));
-    live.wait_until("the watcher listed the folder", |app| app.mode.is_some());
-    drop_in(&folder.join("a_long.csv"), &long_session_text());
+    let (live, gate) = gated(dir);
+    let take = sample_session("fuji_musume", "s1_take1.csv");
+    drop_in(&folder.join("deleted.csv"), &take);
     live.wait_until("being analysed", |app| {
-        row(&rows(app), "fuji_musume/a_long.csv").is_some_and(|r| r.status == "analysing")
+        status_of(app, "fuji_musume/deleted.csv").as_deref() == Some("analysing")
     });
-    std::fs::remove_file(folder.join("a_long.csv")).unwrap();
+    std::fs::remove_file(folder.join("deleted.csv")).unwrap();
+    live.wait_until("its removal seen", |app| {
+        status_of(app, "fuji_musume/deleted.csv").is_none()
+    });
+    gate.open();
     // The watcher goes on: a session dropped after it is analysed.
-    drop_in(
-        &folder.join("next.csv"),
-        &sample_session("fuji_musume", "s1_take1.csv"),
-    );
+    drop_in(&folder.join("next.csv"), &take);
     live.wait_until("the next one done, the deleted one gone", |app| {
         let r = rows(app);
         r.len() == 1 && r[0].name == "fuji_musume/next.csv" && r[0].status == "done"
     });
     live.stop();
-    assert!(report_on_disk(dir, "fuji_musume", "a_long").is_none());
+    assert!(report_on_disk(dir, "fuji_musume", "deleted").is_none());
 }
 
 #[test]

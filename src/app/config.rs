@@ -15,6 +15,7 @@
 //!
 //! `--markers` on the command line wins over `[markers]`.
 
+use super::gate::WorkerGate;
 use crate::analysis::{Criterion, Options};
 use crate::marker_set::{MarkerSet, MarkerSetFile};
 use crate::recording::UpAxis;
@@ -32,6 +33,8 @@ pub struct WatchSettings {
     pub poll: Option<Duration>,
     /// A marker set from the command line, over furi.toml's.
     pub markers: Option<MarkerSet>,
+    /// Holds each analysis while closed (tests only).
+    pub gate: Option<WorkerGate>,
 }
 
 impl WatchSettings {
@@ -40,6 +43,7 @@ impl WatchSettings {
             dir: dir.into(),
             poll: None,
             markers: None,
+            gate: None,
         }
     }
 }

@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod event;
+pub mod gate;
 pub mod layout;
 pub mod logging;
 pub mod runtime;

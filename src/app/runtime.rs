@@ -33,7 +33,7 @@ impl Runtime {
             ));
         }
         let (sender, events) = channel();
-        let workers = Workers::spawn(sender.clone())?;
+        let workers = Workers::spawn(sender.clone(), settings.gate.clone())?;
         let watcher = watch::spawn(settings.clone(), sender.clone())?;
         Ok(Runtime {
             events,

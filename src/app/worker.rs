@@ -8,6 +8,7 @@ use super::event::{
     AnalyseJob, AppEvent, Effect, FigureJob, FuriFigure, JobId, Outcome, Pose, SessionFigures,
     StoryRef, WorkerEvent, WriteJob,
 };
+use super::gate::WorkerGate;
 use super::layout::{CaptureLayout, ReportPaths};
 use super::stamp::FileStamp;
 use crate::analysis::{self, Options, PreparedRecording};
@@ -42,11 +43,11 @@ pub struct Workers {
 }
 
 impl Workers {
-    pub fn spawn(events: Sender<AppEvent>) -> std::io::Result<Workers> {
+    pub fn spawn(events: Sender<AppEvent>, gate: Option<WorkerGate>) -> std::io::Result<Workers> {
         let (analyse_tx, analyse_rx) = channel();
         let (light_tx, light_rx) = channel();
-        let a = spawn_lane("analyse", analyse_rx, events.clone())?;
-        let l = spawn_lane("light", light_rx, events)?;
+        let a = spawn_lane("analyse", analyse_rx, events.clone(), gate)?;
+        let l = spawn_lane("light", light_rx, events, None)?;
         Ok(Workers {
             analyse: Some(analyse_tx),
             light: Some(light_tx),
@@ -107,11 +108,15 @@ fn spawn_lane(
     name: &str,
     jobs: Receiver<Job>,
     events: Sender<AppEvent>,
+    gate: Option<WorkerGate>,
 ) -> std::io::Result<JoinHandle<()>> {
     std::thread::Builder::new()
         .name(format!("{THREAD_PREFIX}-{name}"))
         .spawn(move || {
-            let mut lane = Lane::default();
+            let mut lane = Lane {
+                gate,
+                ..Lane::default()
+            };
             for job in jobs {
                 let id = job_id(&job);
                 let result = catch_unwind(AssertUnwindSafe(|| lane.run(job, &events)));
@@ -149,6 +154,7 @@ pub fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
 struct Lane {
     stories: HashMap<String, CachedStory>,
     teachers: HashMap<(PathBuf, Option<FileStamp>, u64), Arc<PreparedRecording>>,
+    gate: Option<WorkerGate>,
 }
 
 struct CachedStory {
@@ -221,6 +227,12 @@ impl Lane {
             return Outcome::Cancelled;
         }
         let _ = events.send(AppEvent::Worker(WorkerEvent::Started { job: job.id }));
+        if let Some(gate) = &self.gate {
+            gate.pass(cancel);
+            if cancel.load(Ordering::Relaxed) {
+                return Outcome::Cancelled;
+            }
+        }
         let before = match FileStamp::of_path(&job.session) {
             Ok(s) => s,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Outcome::Gone,

@@ -62,6 +62,7 @@ pub fn run(args: &WatchArgs) -> anyhow::Result<ExitCode> {
         dir: args.dir.clone(),
         poll,
         markers,
+        gate: None,
     };
     tui::run(&settings, args.dir.display().to_string())?;
     Ok(ExitCode::SUCCESS)
