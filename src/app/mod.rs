@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod event;
+pub mod forced_panic;
 pub mod gate;
 pub mod layout;
 pub mod logging;

@@ -474,7 +474,7 @@ impl Sessions {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::app::event::WorkerEvent;
 
@@ -517,7 +517,7 @@ mod tests {
         }
     }
 
-    fn report() -> Arc<Report> {
+    pub(crate) fn report() -> Arc<Report> {
         use crate::report::{MethodInfo, SessionInfo, StoryInfo, Summary};
         Arc::new(Report {
             schema: 1,

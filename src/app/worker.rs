@@ -238,6 +238,7 @@ impl Lane {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Outcome::Gone,
             Err(e) => return Outcome::Failed(format!("cannot read: {e}")),
         };
+        super::forced_panic::in_worker(&job.session);
         let n = job.stories.len().max(1);
         let mut best: Option<(String, Report)> = None;
         let mut errors: Vec<String> = Vec::new();

@@ -11,7 +11,7 @@ use super::config::WatchSettings;
 use super::event::AppEvent;
 use super::layout::CaptureLayout;
 use super::runtime::Runtime;
-use super::{watch, worker};
+use super::{forced_panic, watch, worker};
 use ratatui::DefaultTerminal;
 use state::App;
 use std::sync::mpsc::{RecvTimeoutError, Sender, TryRecvError};
@@ -51,6 +51,7 @@ fn event_loop(
     runtime: &mut Runtime,
 ) -> std::io::Result<()> {
     let mut dirty = true;
+    let mut forced_panic = forced_panic::UiTrigger::from_env();
     while !app.quit {
         if dirty {
             terminal.draw(|frame| ui::draw(app, frame))?;
@@ -69,6 +70,7 @@ fn event_loop(
         let mut handled = 0;
         while let Some(event) = next.take() {
             runtime.observe(&event);
+            forced_panic.observe(&event);
             let effects = app.handle(event, runtime.now());
             runtime.apply(effects);
             dirty = true;
