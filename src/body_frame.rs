@@ -163,9 +163,16 @@ pub struct BodyMotion {
     pub posture: Vec<[BodyPos; Role::COUNT]>,
     /// Frames without a usable waist frame, as spans, with the reason.
     pub waist_gaps: Vec<(FrameSpan, WaistProblem)>,
-    /// The device-coordinate roles the motion was made from.
-    pub device: RoleTrajectories,
+    /// Which roles have any sample in the recording.
+    present: [bool; Role::COUNT],
+    /// The device positions of [`ANCHORED_ROLES`], every frame: all the anchored
+    /// criterion needs of the device coordinates (the other roles are not kept).
+    anchored_device: Vec<[Vec3; ANCHORED_ROLES.len()]>,
 }
+
+/// The roles the anchored criterion follows: both hands and the head top carry most
+/// of a furi.
+pub const ANCHORED_ROLES: [Role; 3] = [Role::RHand, Role::LHand, Role::HeadTop];
 
 impl BodyMotion {
     /// Builds the body motion; `standing` is the span of the standing pose.
@@ -203,30 +210,43 @@ impl BodyMotion {
                 "is missing or degenerate in every frame".into(),
             ));
         }
+        let present = Role::ALL.map(|role| device.has(role));
+        let anchored_device = device
+            .points
+            .iter()
+            .map(|roles| ANCHORED_ROLES.map(|role| roles[role.index()]))
+            .collect();
         Ok(BodyMotion {
             rate: device.rate,
             correction,
             transforms,
             posture,
             waist_gaps,
-            device,
+            present,
+            anchored_device,
         })
+    }
+
+    /// Whether the role has any sample at all.
+    pub fn has(&self, role: Role) -> bool {
+        self.present[role.index()]
     }
 
     pub fn frame_count(&self) -> usize {
         self.posture.len()
     }
 
-    /// Anchored coordinates: every frame's roles through the transform of `anchor`.
-    /// None when the anchor frame has no waist frame.
+    /// Anchored coordinates of [`ANCHORED_ROLES`]: every frame's positions through the
+    /// transform of `anchor`. None when the anchor frame has no waist frame.
     pub fn anchored(
         &self,
         anchor: Frame,
         frames: FrameSpan,
-    ) -> Option<Vec<[BodyPos; Role::COUNT]>> {
+    ) -> Option<Vec<[BodyPos; ANCHORED_ROLES.len()]>> {
         let t = self.transforms.get(anchor.0).copied().flatten()?;
         Some(
-            self.device.points[frames.range()]
+            self.anchored_device
+                .get(frames.range())?
                 .iter()
                 .map(|roles| roles.map(|p| t.apply(DevicePos(p))))
                 .collect(),

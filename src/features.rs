@@ -74,13 +74,7 @@ impl FeatureSet {
     /// Every part whose markers both recordings have.
     pub fn common(a: &BodyMotion, b: &BodyMotion) -> FeatureSet {
         let parts = (0..PARTS.len())
-            .filter(|&i| {
-                PARTS[i]
-                    .1
-                    .roles()
-                    .iter()
-                    .all(|&r| a.device.has(r) && b.device.has(r))
-            })
+            .filter(|&i| PARTS[i].1.roles().iter().all(|&r| a.has(r) && b.has(r)))
             .collect();
         FeatureSet {
             parts,

@@ -103,16 +103,20 @@ pub fn fill_gaps(
     clusters: &[Vec<usize>],
 ) -> Vec<MarkerGaps> {
     let markers = recording.marker_count();
-    let mut trajectories: Vec<Vec<Vec3>> = (0..markers).map(|m| recording.trajectory(m)).collect();
-    let seen: Vec<Vec<bool>> = trajectories
-        .iter()
-        .map(|t| t.iter().map(|p| p.is_finite()).collect())
+    let missing = missing_counts(recording);
+    if missing.iter().all(|&n| n == 0) {
+        return Vec::new();
+    }
+    // Only the markers with gaps get a mask or a copy of their trajectory: a whole
+    // copy of the recording would be the peak of a session's memory.
+    let seen: Vec<Option<Vec<bool>>> = (0..markers)
+        .map(|m| (missing[m] > 0).then(|| seen_mask(recording, m)))
         .collect();
     let mut reports: Vec<MarkerGaps> = (0..markers)
         .map(|m| MarkerGaps {
             marker: m,
             label: recording.labels().get(m).cloned().unwrap_or_default(),
-            missing: seen[m].iter().filter(|s| !**s).count(),
+            missing: missing[m],
             rigid: 0,
             spline: 0,
             unfilled: Vec::new(),
@@ -129,26 +133,54 @@ pub fn fill_gaps(
                 continue;
             }
             let others: Vec<usize> = members.iter().copied().filter(|&o| o != m).collect();
-            let original = &trajectories;
-            let filled = rigid_fill(m, &others, original, &seen);
-            for (f, p) in &filled {
-                trajectories[m][*f] = *p;
+            let filled = rigid_fill(m, &others, recording, &seen);
+            if filled.is_empty() {
+                continue;
             }
+            let mut trajectory = recording.trajectory(m);
+            for &(f, p) in &filled {
+                trajectory[f] = p;
+            }
+            recording.set_trajectory(m, &trajectory);
             reports[m].rigid += filled.len();
         }
     }
 
-    for (m, trajectory) in trajectories.iter_mut().enumerate() {
-        if reports[m].missing == 0 {
+    for (m, report) in reports.iter_mut().enumerate() {
+        if report.missing == 0 {
             continue;
         }
-        let (filled, unfilled) = spline_fill(trajectory, max_gap);
-        reports[m].spline = filled;
-        reports[m].unfilled = unfilled;
-        recording.set_trajectory(m, trajectory);
+        let mut trajectory = recording.trajectory(m);
+        let (filled, unfilled) = spline_fill(&mut trajectory, max_gap);
+        report.spline = filled;
+        report.unfilled = unfilled;
+        recording.set_trajectory(m, &trajectory);
     }
     reports.retain(|r| r.missing > 0);
     reports
+}
+
+fn missing_counts(recording: &Recording) -> Vec<usize> {
+    let markers = recording.marker_count();
+    let mut counts = vec![0; markers];
+    if markers == 0 {
+        return counts;
+    }
+    for frame in recording.positions().chunks_exact(markers) {
+        for (count, p) in counts.iter_mut().zip(frame) {
+            *count += usize::from(!p.is_finite());
+        }
+    }
+    counts
+}
+
+fn seen_mask(recording: &Recording, marker: usize) -> Vec<bool> {
+    let markers = recording.marker_count();
+    recording
+        .positions()
+        .chunks_exact(markers)
+        .map(|frame| frame[marker].is_finite())
+        .collect()
 }
 
 /// [`fill_gaps`] as the report's notes.
@@ -228,9 +260,18 @@ impl Triad {
 
 /// The marker's position in the local frame of `triple` at a frame where all four are
 /// seen.
-fn local_at(m: usize, triple: [usize; 3], f: usize, t: &[Vec<Vec3>]) -> Option<DVec3> {
-    let triad = Triad::new(t[triple[0]][f], t[triple[1]][f], t[triple[2]][f])?;
-    Some(triad.to_local(t[m][f].as_dvec3()))
+fn local_at(m: usize, triple: [usize; 3], f: usize, t: &Recording) -> Option<DVec3> {
+    let triad = Triad::new(
+        at(t, triple[0], f),
+        at(t, triple[1], f),
+        at(t, triple[2], f),
+    )?;
+    Some(triad.to_local(at(t, m, f).as_dvec3()))
+}
+
+/// A marker's sample, NaN where missing; `m` and `f` are in range by construction.
+fn at(t: &Recording, m: usize, f: usize) -> Vec3 {
+    t.positions()[f * t.marker_count() + m]
 }
 
 /// One way of filling a gap: three other cluster markers and the marker's place
@@ -243,12 +284,9 @@ struct Reference {
 }
 
 impl Reference {
-    fn position(&self, f: usize, t: &[Vec<Vec3>]) -> Option<Vec3> {
-        let triad = Triad::new(
-            t[self.triple[0]][f],
-            t[self.triple[1]][f],
-            t[self.triple[2]][f],
-        )?;
+    fn position(&self, f: usize, t: &Recording) -> Option<Vec3> {
+        let [a, b, c] = self.triple;
+        let triad = Triad::new(at(t, a, f), at(t, b, f), at(t, c, f))?;
         let local = match (self.before, self.after) {
             (Some((fb, lb)), Some((fa, la))) => {
                 let w = (f as f64 - fb as f64) / (fa as f64 - fb as f64);
@@ -267,13 +305,17 @@ impl Reference {
 fn rigid_fill(
     m: usize,
     others: &[usize],
-    t: &[Vec<Vec3>],
-    seen: &[Vec<bool>],
+    t: &Recording,
+    seen: &[Option<Vec<bool>>],
 ) -> Vec<(usize, Vec3)> {
+    let frames = t.frame_count();
+    // A marker without a mask has no gaps.
+    let is_seen = |o: usize, f: usize| seen[o].as_ref().is_none_or(|s| s[f]);
     let triples = triples_of(others);
-    let all_seen = |f: usize, triple: [usize; 3]| seen[m][f] && triple.iter().all(|&o| seen[o][f]);
+    let all_seen =
+        |f: usize, triple: [usize; 3]| is_seen(m, f) && triple.iter().all(|&o| is_seen(o, f));
     let mut filled = Vec::new();
-    for run in missing_runs(&t[m]) {
+    for run in missing_runs(&t.trajectory(m)) {
         let mut references: Vec<Reference> = triples
             .iter()
             .map(|&triple| {
@@ -286,7 +328,7 @@ fn rigid_fill(
                     }
                 };
                 let before = (0..run.start.0).rev().find_map(reference);
-                let after = (run.end.0..t[m].len()).find_map(reference);
+                let after = (run.end.0..frames).find_map(reference);
                 Reference {
                     triple,
                     before,
@@ -299,14 +341,14 @@ fn rigid_fill(
         references.sort_by_key(|r| {
             std::cmp::Reverse(
                 run.range()
-                    .filter(|&f| r.triple.iter().all(|&o| seen[o][f]))
+                    .filter(|&f| r.triple.iter().all(|&o| is_seen(o, f)))
                     .count(),
             )
         });
         for f in run.range() {
             let position = references
                 .iter()
-                .filter(|r| r.triple.iter().all(|&o| seen[o][f]))
+                .filter(|r| r.triple.iter().all(|&o| is_seen(o, f)))
                 .find_map(|r| r.position(f, t));
             if let Some(p) = position {
                 filled.push((f, p));

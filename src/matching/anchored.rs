@@ -6,12 +6,11 @@
 //! (a full search would repeat a whole DTW for every frame).
 
 use crate::body_frame::BodyMotion;
-use crate::marker_set::Role;
 use crate::units::{Frame, FrameSpan};
 use rayon::prelude::*;
 
-/// The markers of interest: both hands and the head top carry most of a furi.
-pub const MARKERS: [Role; 3] = [Role::RHand, Role::LHand, Role::HeadTop];
+/// The markers of interest.
+pub use crate::body_frame::ANCHORED_ROLES as MARKERS;
 
 /// The anchored series of the markers of interest over `frames`, anchored at
 /// `anchor`, scaled by `scale`, row-major (3 values per marker). None when the
@@ -26,8 +25,8 @@ pub fn anchored_series(
     let mut out = Vec::with_capacity(coords.len() * MARKERS.len() * 3);
     let mut last = vec![0.0f32; MARKERS.len() * 3];
     for row in coords {
-        for (m, role) in MARKERS.iter().enumerate() {
-            let p = row[role.index()].0 * scale;
+        for (m, pos) in row.iter().enumerate() {
+            let p = pos.0 * scale;
             // A missing sample repeats the last seen one, so that it adds no cost spike.
             if p.is_finite() {
                 last[m * 3..m * 3 + 3].copy_from_slice(&p.to_array());

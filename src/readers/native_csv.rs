@@ -222,6 +222,8 @@ pub fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Rec
             ));
         }
     }
+    // Gives back the reserved room the file did not fill (a remap, not a copy).
+    positions.shrink_to_fit();
     let rate = rate_from_times(&times)?;
     let mut meta = SourceMeta::new(Format::NativeCsv);
     meta.units = LengthUnit::Mm;
