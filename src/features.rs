@@ -188,29 +188,34 @@ impl Features {
 pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
     let frames = body.frame_count();
     let dims = set.dims();
-    let mut columns: Vec<Vec<f32>> = vec![Vec::with_capacity(frames); dims];
-    for posture in &body.posture {
+    // Row-major from the start: a column-major copy as well would double the peak.
+    let mut data = vec![f32::NAN; frames * dims];
+    if dims == 0 {
+        return Features {
+            rate: body.rate,
+            dims,
+            data,
+            interpolated: 0,
+        };
+    }
+    for (row, posture) in data.chunks_exact_mut(dims).zip(&body.posture) {
         for (p, &part) in set.parts.iter().enumerate() {
             let v = PARTS[part].1.measure(posture).unwrap_or(Vec3::NAN);
-            columns[p * 3].push(v.x);
-            columns[p * 3 + 1].push(v.y);
-            columns[p * 3 + 2].push(v.z);
+            row[p * 3..p * 3 + 3].copy_from_slice(&v.to_array());
         }
     }
     if set.motion {
         let [yaw, vx, vz] = body_motion_rates(body);
         let base = set.parts.len() * 3;
-        columns[base] = yaw.iter().map(|v| v * YAW_RATE_WEIGHT).collect();
-        columns[base + 1] = vx.iter().map(|v| v * TRAVEL_WEIGHT).collect();
-        columns[base + 2] = vz.iter().map(|v| v * TRAVEL_WEIGHT).collect();
+        for (f, row) in data.chunks_exact_mut(dims).enumerate() {
+            row[base] = yaw[f] * YAW_RATE_WEIGHT;
+            row[base + 1] = vx[f] * TRAVEL_WEIGHT;
+            row[base + 2] = vz[f] * TRAVEL_WEIGHT;
+        }
     }
     let mut interpolated = vec![false; frames];
-    for column in &mut columns {
-        fill_missing(column, &mut interpolated);
-    }
-    let mut data = Vec::with_capacity(frames * dims);
-    for f in 0..frames {
-        data.extend(columns.iter().map(|c| c[f]));
+    for d in 0..dims {
+        fill_missing(&mut data, dims, d, &mut interpolated);
     }
     Features {
         rate: body.rate,
@@ -220,29 +225,28 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
     }
 }
 
-/// Linear interpolation over NaN runs, holding the nearest value at the ends; a
-/// column with no value at all becomes zeros.
-fn fill_missing(column: &mut [f32], marked: &mut [bool]) {
-    let known: Vec<usize> = (0..column.len())
-        .filter(|&i| column[i].is_finite())
-        .collect();
+/// Linear interpolation over NaN runs of column `d` of row-major `data` (`dims` wide),
+/// holding the nearest value at the ends; a column with no value at all becomes zeros.
+fn fill_missing(data: &mut [f32], dims: usize, d: usize, marked: &mut [bool]) {
+    let rows = data.len() / dims;
+    let at = |i: usize| i * dims + d;
+    let known: Vec<usize> = (0..rows).filter(|&i| data[at(i)].is_finite()).collect();
     let (Some(&first), Some(&last)) = (known.first(), known.last()) else {
-        column.fill(0.0);
+        for i in 0..rows {
+            data[at(i)] = 0.0;
+        }
         return;
     };
-    for i in 0..first {
-        column[i] = column[first];
-        marked[i] = true;
-    }
-    for i in last + 1..column.len() {
-        column[i] = column[last];
+    for i in (0..first).chain(last + 1..rows) {
+        let nearest = if i < first { first } else { last };
+        data[at(i)] = data[at(nearest)];
         marked[i] = true;
     }
     for pair in known.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         for i in a + 1..b {
             let w = (i - a) as f32 / (b - a) as f32;
-            column[i] = column[a] + (column[b] - column[a]) * w;
+            data[at(i)] = data[at(a)] + (data[at(b)] - data[at(a)]) * w;
             marked[i] = true;
         }
     }
@@ -373,13 +377,17 @@ mod tests {
 
     #[test]
     fn fill_interpolates_and_holds() {
-        let mut c = vec![f32::NAN, 1.0, f32::NAN, f32::NAN, 4.0, f32::NAN];
+        // Column 1 of two; column 0 is left alone.
+        let column = [f32::NAN, 1.0, f32::NAN, f32::NAN, 4.0, f32::NAN];
+        let mut data: Vec<f32> = column.iter().flat_map(|&v| [7.0, v]).collect();
         let mut marked = vec![false; 6];
-        fill_missing(&mut c, &mut marked);
-        assert_eq!(c, vec![1.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
+        fill_missing(&mut data, 2, 1, &mut marked);
+        let filled: Vec<f32> = data.iter().skip(1).step_by(2).copied().collect();
+        assert_eq!(filled, vec![1.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
+        assert!(data.iter().step_by(2).all(|&v| v == 7.0));
         assert_eq!(marked, vec![true, false, true, true, false, true]);
         let mut empty = vec![f32::NAN; 3];
-        fill_missing(&mut empty, &mut marked);
+        fill_missing(&mut empty, 1, 0, &mut marked);
         assert_eq!(empty, vec![0.0; 3]);
     }
 

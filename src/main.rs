@@ -6,6 +6,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    cli::memory::give_freed_buffers_back();
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(code) => code,

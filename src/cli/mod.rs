@@ -6,6 +6,7 @@ mod compare;
 mod convert;
 mod eval;
 mod info;
+pub mod memory;
 mod samples;
 mod watch;
 mod workload;
