@@ -2,7 +2,7 @@
 //! closed-end DTW with the kernel's step pattern, keeping the warping path (one byte
 //! per cell) for the comparison along it.
 
-use super::kernel::Series;
+use super::kernel::{Reference, Series, squared_distances};
 
 /// A warping path: pairs (session frame offset, reference frame), both increasing.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,10 +22,6 @@ enum Step {
     Reference,
 }
 
-fn sq_dist(a: &[f32], b: &[f32]) -> f32 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
-}
-
 /// Aligns all of `segment` with all of `reference`. With the slope-limited pattern
 /// when the lengths allow it (ratio within 1/2..2), otherwise with the unconstrained
 /// symmetric pattern. None when either is empty.
@@ -35,6 +31,7 @@ pub fn align(segment: Series<'_>, reference: Series<'_>) -> Option<Alignment> {
         return None;
     }
     let slope_limited = n - 1 <= 2 * (m - 1) && m - 1 <= 2 * (n - 1);
+    let by_dim = Reference::new(reference);
     let mut steps = vec![Step::None; n * m];
     let inf = f32::INFINITY;
     let mut prev2 = vec![inf; m];
@@ -43,9 +40,7 @@ pub fn align(segment: Series<'_>, reference: Series<'_>) -> Option<Alignment> {
     let mut local_prev = vec![inf; m];
     let mut local_cur = vec![inf; m];
     for i in 0..n {
-        for (j, l) in local_cur.iter_mut().enumerate() {
-            *l = sq_dist(segment.row(i), reference.row(j));
-        }
+        squared_distances(&by_dim, segment.row(i), &mut local_cur);
         for j in 0..m {
             let d = local_cur[j];
             let mut best = inf;

@@ -130,7 +130,13 @@ impl Columns {
 /// Squared distances from one session frame to every reference frame, into
 /// `out[PAD..]`, summed dimension by dimension.
 pub(crate) fn local_costs_scalar(reference: &Reference, frame: &[f32], out: &mut [f32]) {
-    let out = &mut out[PAD..];
+    squared_distances(reference, frame, &mut out[PAD..]);
+}
+
+/// Squared distances from one frame to every reference frame, into `out` (one per
+/// reference frame), summed dimension by dimension: one loop over the reference
+/// frames per dimension, which the compiler vectorises.
+pub(crate) fn squared_distances(reference: &Reference, frame: &[f32], out: &mut [f32]) {
     out.fill(0.0);
     for (k, &s) in frame.iter().enumerate() {
         for (o, &r) in out.iter_mut().zip(reference.dim(k)) {
