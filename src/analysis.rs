@@ -13,6 +13,7 @@ use crate::report::{self, FuriResult, GapNote, Report};
 use crate::story::{Reference, Story};
 use crate::units::{Frame, FrameSpan, Frames, Hz, Seconds};
 use crate::{filter, gaps, vertical};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Which matching criterion extracts the furi.
@@ -247,142 +248,68 @@ pub fn analyze_prepared(
         return Err(Error::config(&story.dir, "the story has no furi"));
     }
     let rate = session.body.rate;
-    let n = session.body.frame_count();
     let factor = match_factor(rate);
+    // One session feature set per distinct set of parts (usually one for the story).
     let mut session_sets: Vec<SessionFeatures> = Vec::new();
-    let mut matched: Vec<Matched> = Vec::with_capacity(story.references.len());
-    let mut story_warnings: Vec<String> = Vec::new();
-    let total = story.references.len() as f32;
-    for (k, reference) in story.references.iter().enumerate() {
+    let mut set_of_reference = Vec::with_capacity(story.references.len());
+    for reference in &story.references {
         let set = FeatureSet::common(&reference.prepared.body, &session.body);
         let index = match session_sets.iter().position(|s| s.set == set) {
             Some(i) => i,
             None => {
-                let full = features::compute(&session.body, &set);
-                let activity = features::activity(&full);
-                let floor = features::noise_floor(&activity, rate.frames_in(options.standing));
-                session_sets.push(SessionFeatures {
-                    set: set.clone(),
-                    features: full.decimated(factor),
-                    activity,
-                    floor,
-                });
+                session_sets.push(session_features(session, set, factor, options));
                 session_sets.len() - 1
             }
         };
-        let teacher_features = features::compute(&reference.prepared.body, &set);
-        let teacher_activity = features::activity(&teacher_features);
-        let teacher_floor = features::noise_floor(
-            &teacher_activity,
-            reference.rate().frames_in(options.standing),
-        );
-        let lags = refine::teacher_lags(
-            &teacher_activity,
-            reference.span,
-            reference.rate(),
-            teacher_floor,
-        );
-        // Checked before resampling, which sizes its output from the two rates.
-        let at_session_rate = reference.span.len().0 as f64 * rate.0 / reference.rate().0;
-        if at_session_rate > 2.0 * n as f64 + 1.0 {
-            return Err(fail(AnalysisError::Invalid(format!(
-                "the session ({:.2} s) is less than half as long as the teacher's furi '{}' ({:.2} s)",
-                rate.duration_of(Frames(n)).0,
-                reference.name,
-                reference.duration().0
-            ))));
-        }
-        let ref_features = teacher_features
-            .slice(reference.span.range())
-            .resampled(rate)
-            .decimated(factor);
-        if ref_features.frames() < 2 {
-            return Err(Error::config(
-                &reference.file,
-                "the furi span is shorter than two frames",
-            ));
-        }
-        let coarse_n = session_sets[index].features.frames();
-        if ref_features.frames() > coarse_n && ref_features.frames() <= 2 * coarse_n {
-            story_warnings.push(format!(
-                "the session ({:.2} s) is shorter than the teacher's furi '{}' ({:.2} s): it cannot be found whole",
-                rate.duration_of(Frames(n)).0,
-                reference.name,
-                reference.duration().0
-            ));
-        }
-        if ref_features.frames() > 2 * coarse_n {
-            return Err(fail(AnalysisError::Invalid(format!(
-                "the session ({:.2} s) is less than half as long as the teacher's furi '{}' ({:.2} s)",
-                rate.duration_of(Frames(n)).0,
-                reference.name,
-                reference.duration().0
-            ))));
-        }
-        let kernel_ref = KernelReference::new(ref_features.series());
-        let ends = matching::subsequence(&kernel_ref, session_sets[index].features.series());
-        let chance = placement::chance_level(&ends);
-        matched.push(Matched {
-            reference,
-            candidates: placement::Candidates {
-                ends,
-                reference_frames: ref_features.frames(),
-                chance,
-            },
-            features: ref_features,
-            session_features: index,
-            lags,
-        });
-        if !progress(0.1 + 0.7 * (k + 1) as f32 / total) {
-            return Err(fail(AnalysisError::Cancelled));
-        }
+        set_of_reference.push(index);
+    }
+    if !progress(0.2) {
+        return Err(fail(AnalysisError::Cancelled));
+    }
+    // The references are matched on both cores; errors and warnings in story order.
+    let outcomes: Vec<Result<(Matched, Option<String>), Error>> = story
+        .references
+        .par_iter()
+        .zip(&set_of_reference)
+        .map(|(reference, &index)| {
+            match_reference(
+                session,
+                reference,
+                &session_sets[index],
+                index,
+                factor,
+                options,
+            )
+        })
+        .collect();
+    let mut matched: Vec<Matched> = Vec::with_capacity(outcomes.len());
+    let mut story_warnings: Vec<String> = Vec::new();
+    for outcome in outcomes {
+        let (m, warning) = outcome?;
+        story_warnings.extend(warning);
+        matched.push(m);
+    }
+    if !progress(0.8) {
+        return Err(fail(AnalysisError::Cancelled));
     }
     let rule = placement::PresenceRule::default();
     let items: Vec<placement::Candidates> = matched.iter().map(|m| m.candidates.clone()).collect();
     let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
     let placed = placement::place(&items, coarse_n, &rule);
     let mut furi = Vec::new();
+    let mut found: Vec<(&Matched, &placement::Placed)> = Vec::new();
     for (k, m) in matched.iter().enumerate() {
         let instances: Vec<&placement::Placed> = placed.iter().filter(|p| p.item == k).collect();
         if instances.is_empty() {
             let score = placement::best_free_score(&m.candidates, &placed, &rule);
             furi.push(absent_result(m.reference, 1.0 - rule.confidence(score)));
         }
-        for coarse in instances {
-            let sf = &session_sets[m.session_features];
-            let tempo =
-                (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
-            // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
-            let p = &placement::Placed {
-                start: coarse.start * factor,
-                end: (coarse.end * factor + factor - 1).min(n - 1),
-                ..*coarse
-            };
-            let (start, end) = match options.criterion {
-                Criterion::Features => refine::snap(
-                    &sf.activity,
-                    sf.floor,
-                    (p.start, p.end),
-                    rate,
-                    m.lags,
-                    tempo,
-                ),
-                Criterion::Anchored => {
-                    let (s, e) =
-                        anchored_boundaries(session, m.reference, p).unwrap_or((p.start, p.end));
-                    (s as f64, e as f64)
-                }
-            };
-            furi.push(present_result(
-                session,
-                m,
-                &sf.features,
-                (start, end),
-                p,
-                rule.confidence(p.score),
-            ));
-        }
+        found.extend(instances.into_iter().map(|p| (m, p)));
     }
+    furi.par_extend(found.par_iter().map(|&(m, coarse)| {
+        let sf = &session_sets[m.session_features];
+        found_result(session, m, sf, coarse, factor, &rule, options)
+    }));
     order_in_story(&mut furi, story);
     if !progress(1.0) {
         return Err(fail(AnalysisError::Cancelled));
@@ -394,6 +321,148 @@ pub fn analyze_prepared(
     let mut report = build_report(session, story, options, &feature_note, furi);
     report.warnings.extend(story_warnings);
     Ok(report)
+}
+
+/// The session's features for one set of parts: at the matching rate, with the
+/// full-rate activity and its floor for the boundaries.
+fn session_features(
+    session: &PreparedRecording,
+    set: FeatureSet,
+    factor: usize,
+    options: &Options,
+) -> SessionFeatures {
+    let full = features::compute(&session.body, &set);
+    let activity = features::activity(&full);
+    let floor = features::noise_floor(&activity, session.body.rate.frames_in(options.standing));
+    SessionFeatures {
+        set,
+        features: full.decimated(factor),
+        activity,
+        floor,
+    }
+}
+
+/// Matches one reference against the session: its candidates over the whole
+/// session, with a warning when the session is too short to hold it whole.
+fn match_reference<'a>(
+    session: &PreparedRecording,
+    reference: &'a Reference,
+    sf: &SessionFeatures,
+    session_features: usize,
+    factor: usize,
+    options: &Options,
+) -> Result<(Matched<'a>, Option<String>), Error> {
+    let path = session.path.as_path();
+    let rate = session.body.rate;
+    let n = session.body.frame_count();
+    let too_short = || {
+        Error::analysis(
+            path,
+            AnalysisError::Invalid(format!(
+                "the session ({:.2} s) is less than half as long as the teacher's furi '{}' ({:.2} s)",
+                rate.duration_of(Frames(n)).0,
+                reference.name,
+                reference.duration().0
+            )),
+        )
+    };
+    let teacher_features = features::compute(&reference.prepared.body, &sf.set);
+    let teacher_activity = features::activity(&teacher_features);
+    let teacher_floor = features::noise_floor(
+        &teacher_activity,
+        reference.rate().frames_in(options.standing),
+    );
+    let lags = refine::teacher_lags(
+        &teacher_activity,
+        reference.span,
+        reference.rate(),
+        teacher_floor,
+    );
+    // Checked before resampling, which sizes its output from the two rates.
+    let at_session_rate = reference.span.len().0 as f64 * rate.0 / reference.rate().0;
+    if at_session_rate > 2.0 * n as f64 + 1.0 {
+        return Err(too_short());
+    }
+    let ref_features = teacher_features
+        .slice(reference.span.range())
+        .resampled(rate)
+        .decimated(factor);
+    if ref_features.frames() < 2 {
+        return Err(Error::config(
+            &reference.file,
+            "the furi span is shorter than two frames",
+        ));
+    }
+    let coarse_n = sf.features.frames();
+    if ref_features.frames() > 2 * coarse_n {
+        return Err(too_short());
+    }
+    let warning = (ref_features.frames() > coarse_n).then(|| {
+        format!(
+            "the session ({:.2} s) is shorter than the teacher's furi '{}' ({:.2} s): it cannot be found whole",
+            rate.duration_of(Frames(n)).0,
+            reference.name,
+            reference.duration().0
+        )
+    });
+    let kernel_ref = KernelReference::new(ref_features.series());
+    let ends = matching::subsequence(&kernel_ref, sf.features.series());
+    let chance = placement::chance_level(&ends);
+    let matched = Matched {
+        reference,
+        candidates: placement::Candidates {
+            ends,
+            reference_frames: ref_features.frames(),
+            chance,
+        },
+        features: ref_features,
+        session_features,
+        lags,
+    };
+    Ok((matched, warning))
+}
+
+/// One placed instance of a furi: its boundaries placed at the full rate, then its
+/// comparison with the teacher.
+fn found_result(
+    session: &PreparedRecording,
+    m: &Matched,
+    sf: &SessionFeatures,
+    coarse: &placement::Placed,
+    factor: usize,
+    rule: &placement::PresenceRule,
+    options: &Options,
+) -> FuriResult {
+    let n = session.body.frame_count();
+    let tempo = (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
+    // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
+    let p = &placement::Placed {
+        start: coarse.start * factor,
+        end: (coarse.end * factor + factor - 1).min(n - 1),
+        ..*coarse
+    };
+    let (start, end) = match options.criterion {
+        Criterion::Features => refine::snap(
+            &sf.activity,
+            sf.floor,
+            (p.start, p.end),
+            session.body.rate,
+            m.lags,
+            tempo,
+        ),
+        Criterion::Anchored => {
+            let (s, e) = anchored_boundaries(session, m.reference, p).unwrap_or((p.start, p.end));
+            (s as f64, e as f64)
+        }
+    };
+    present_result(
+        session,
+        m,
+        &sf.features,
+        (start, end),
+        p,
+        rule.confidence(p.score),
+    )
 }
 
 /// The paper's anchored criterion on candidate starts within half a second of the

@@ -16,6 +16,7 @@ use crate::analysis::{Options, PreparedRecording, prepare};
 use crate::error::Error;
 use crate::features::{self, FeatureSet};
 use crate::units::{Frame, FrameSpan, Hz, Seconds};
+use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -179,28 +180,33 @@ pub fn load_story_within(
             ));
         }
     }
-    let mut references = Vec::with_capacity(files.len());
-    for file in files {
-        let prepared = prepare(&file, options)?;
-        let name = file_stem(&file);
-        let (span, trimmed_by) = match spans.get(&name) {
-            Some(span) => (
-                toml_span(&toml_path, &name, span, &prepared)?,
-                TrimSource::StoryToml,
-            ),
-            None => (
-                motion_span(&prepared, options).map_err(|m| Error::config(&file, m))?,
-                TrimSource::Motion,
-            ),
-        };
-        references.push(Reference {
-            name,
-            file,
-            span,
-            trimmed_by,
-            prepared,
-        });
-    }
+    // The teacher's files are read and prepared on both cores; the first error in
+    // file order is the one reported.
+    let references: Vec<Result<Reference, Error>> = files
+        .into_par_iter()
+        .map(|file| {
+            let prepared = prepare(&file, options)?;
+            let name = file_stem(&file);
+            let (span, trimmed_by) = match spans.get(&name) {
+                Some(span) => (
+                    toml_span(&toml_path, &name, span, &prepared)?,
+                    TrimSource::StoryToml,
+                ),
+                None => (
+                    motion_span(&prepared, options).map_err(|m| Error::config(&file, m))?,
+                    TrimSource::Motion,
+                ),
+            };
+            Ok(Reference {
+                name,
+                file,
+                span,
+                trimmed_by,
+                prepared,
+            })
+        })
+        .collect();
+    let references = references.into_iter().collect::<Result<Vec<_>, _>>()?;
     let name = dir
         .file_name()
         .and_then(|n| n.to_str())

@@ -1,6 +1,6 @@
 use super::AnalysisArgs;
 use clap::Args;
-use furi::analysis::analyze_session;
+use furi::analysis::{analyze_prepared, prepare};
 use furi::report::Report;
 use furi::story::load_story;
 use std::path::PathBuf;
@@ -22,8 +22,13 @@ pub struct AnalyzeArgs {
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
-    let story = load_story(&args.teacher, &options)?;
-    let report = analyze_session(&args.session, &story, &options, &mut |_| true)?;
+    // The teacher's furi and the session are read and prepared at the same time.
+    let (story, session) = rayon::join(
+        || load_story(&args.teacher, &options),
+        || prepare(&args.session, &options),
+    );
+    let (story, session) = (story?, session?);
+    let report = analyze_prepared(&session, &story, &options, &mut |_| true)?;
     if args.json {
         println!("{}", report.to_json());
     } else {
