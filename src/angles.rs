@@ -12,6 +12,7 @@
 use crate::body_frame::BodyPos;
 use crate::marker_set::Role;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// How an angle's values behave, which decides how two of them are compared.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -327,6 +328,37 @@ impl AngleDef {
     }
 }
 
+/// Frames measured by one parallel task: enough to outweigh handing the task over.
+const FRAMES_PER_TASK: usize = 1024;
+
+/// Every angle of one frame into `row`, NaN where it cannot be measured.
+fn measure_frame(defs: &[AngleDef], frame: &[BodyPos; Role::COUNT], row: &mut [f32]) {
+    // An azimuth follows the elevation of the same direction: one direction serves
+    // both (a third of the time of measuring every column alone).
+    let mut last_direction: Option<(Measure, Option<Vec3>)> = None;
+    for (d, out) in defs.iter().zip(row) {
+        let value = match d.measure {
+            Measure::NormalElev(..) | Measure::SegmentElev(..) => {
+                let dir = d.direction(frame);
+                last_direction = Some((d.measure, dir));
+                dir.map(elevation)
+            }
+            Measure::NormalAzim(a, b, c) => match last_direction {
+                Some((Measure::NormalElev(x, y, z), dir)) if (x, y, z) == (a, b, c) => {
+                    dir.map(azimuth)
+                }
+                _ => d.measure(frame),
+            },
+            Measure::SegmentAzim(a, b) => match last_direction {
+                Some((Measure::SegmentElev(x, y), dir)) if (x, y) == (a, b) => dir.map(azimuth),
+                _ => d.measure(frame),
+            },
+            _ => d.measure(frame),
+        };
+        *out = value.unwrap_or(f32::NAN);
+    }
+}
+
 /// Every angle at every frame: `values[frame * defs.len() + angle]`, NaN where it
 /// cannot be measured (a marker missing).
 #[derive(Clone, Debug)]
@@ -338,35 +370,17 @@ pub struct AngleSeries {
 impl AngleSeries {
     pub fn compute(posture: &[[BodyPos; Role::COUNT]]) -> AngleSeries {
         let defs = all();
-        let mut values = Vec::with_capacity(posture.len() * defs.len());
-        for frame in posture {
-            // An azimuth follows the elevation of the same direction: one direction
-            // serves both (a third of the time of measuring every column alone).
-            let mut last_direction: Option<(Measure, Option<Vec3>)> = None;
-            for d in &defs {
-                let value = match d.measure {
-                    Measure::NormalElev(..) | Measure::SegmentElev(..) => {
-                        let dir = d.direction(frame);
-                        last_direction = Some((d.measure, dir));
-                        dir.map(elevation)
-                    }
-                    Measure::NormalAzim(a, b, c) => match last_direction {
-                        Some((Measure::NormalElev(x, y, z), dir)) if (x, y, z) == (a, b, c) => {
-                            dir.map(azimuth)
-                        }
-                        _ => d.measure(frame),
-                    },
-                    Measure::SegmentAzim(a, b) => match last_direction {
-                        Some((Measure::SegmentElev(x, y), dir)) if (x, y) == (a, b) => {
-                            dir.map(azimuth)
-                        }
-                        _ => d.measure(frame),
-                    },
-                    _ => d.measure(frame),
-                };
-                values.push(value.unwrap_or(f32::NAN));
-            }
-        }
+        let width = defs.len();
+        let mut values = vec![f32::NAN; posture.len() * width];
+        // Frames are independent: blocks of them on every core.
+        values
+            .par_chunks_mut(width * FRAMES_PER_TASK)
+            .zip(posture.par_chunks(FRAMES_PER_TASK))
+            .for_each(|(rows, frames)| {
+                for (row, frame) in rows.chunks_exact_mut(width).zip(frames) {
+                    measure_frame(&defs, frame, row);
+                }
+            });
         AngleSeries { defs, values }
     }
 

@@ -10,6 +10,7 @@ use crate::error::AnalysisError;
 use crate::marker_set::{Role, RoleTrajectories};
 use crate::units::{Frame, FrameSpan, Hz};
 use glam::{Affine3A, Mat3, Mat3A, Vec3, Vec3A};
+use rayon::prelude::*;
 
 /// A position in device coordinates (y up), millimetres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,33 +179,21 @@ impl BodyMotion {
     /// Builds the body motion; `standing` is the span of the standing pose.
     pub fn new(device: RoleTrajectories, standing: FrameSpan) -> Result<BodyMotion, AnalysisError> {
         let correction = standing_correction(&device, standing)?;
-        let mut transforms = Vec::with_capacity(device.frame_count());
-        let mut posture = Vec::with_capacity(device.frame_count());
-        let mut waist_gaps: Vec<(FrameSpan, WaistProblem)> = Vec::new();
-        for (f, roles) in device.points.iter().enumerate() {
-            let waist = WaistFrame::from_markers(
-                roles[Role::WaistBack.index()],
-                roles[Role::WaistLeft.index()],
-                roles[Role::WaistRight.index()],
-            );
-            match waist {
+        // Frames are independent: on every core.
+        let mut transforms = Vec::new();
+        let mut posture = Vec::new();
+        device
+            .points
+            .par_iter()
+            .map(|roles| match waist_of(roles) {
                 Ok(w) => {
                     let t = BodyTransform::new(correction, w);
-                    posture.push(roles.map(|p| t.apply(DevicePos(p))));
-                    transforms.push(Some(t));
+                    (Some(t), roles.map(|p| t.apply(DevicePos(p))))
                 }
-                Err(problem) => {
-                    match waist_gaps.last_mut() {
-                        Some((span, p)) if *p == problem && span.end.0 == f => {
-                            span.end = Frame(f + 1)
-                        }
-                        _ => waist_gaps.push((FrameSpan::new(Frame(f), Frame(f + 1)), problem)),
-                    }
-                    posture.push([BodyPos::MISSING; Role::COUNT]);
-                    transforms.push(None);
-                }
-            }
-        }
+                Err(_) => (None, [BodyPos::MISSING; Role::COUNT]),
+            })
+            .unzip_into_vecs(&mut transforms, &mut posture);
+        let waist_gaps = waist_gaps(&device, &transforms);
         if transforms.iter().all(Option::is_none) {
             return Err(AnalysisError::Waist(
                 "is missing or degenerate in every frame".into(),
@@ -252,6 +241,36 @@ impl BodyMotion {
                 .collect(),
         )
     }
+}
+
+/// The waist frame of one frame's roles.
+fn waist_of(roles: &[Vec3; Role::COUNT]) -> Result<WaistFrame, WaistProblem> {
+    WaistFrame::from_markers(
+        roles[Role::WaistBack.index()],
+        roles[Role::WaistLeft.index()],
+        roles[Role::WaistRight.index()],
+    )
+}
+
+/// The spans of frames without a transform, each with its reason.
+fn waist_gaps(
+    device: &RoleTrajectories,
+    transforms: &[Option<BodyTransform>],
+) -> Vec<(FrameSpan, WaistProblem)> {
+    let mut gaps: Vec<(FrameSpan, WaistProblem)> = Vec::new();
+    for (f, (roles, t)) in device.points.iter().zip(transforms).enumerate() {
+        if t.is_some() {
+            continue;
+        }
+        let Err(problem) = waist_of(roles) else {
+            continue;
+        };
+        match gaps.last_mut() {
+            Some((span, p)) if *p == problem && span.end.0 == f => span.end = Frame(f + 1),
+            _ => gaps.push((FrameSpan::new(Frame(f), Frame(f + 1)), problem)),
+        }
+    }
+    gaps
 }
 
 fn standing_correction(

@@ -12,6 +12,7 @@ use crate::body_frame::{BodyMotion, BodyPos};
 use crate::marker_set::Role;
 use crate::units::Hz;
 use glam::Vec3;
+use rayon::prelude::*;
 
 use Role::*;
 
@@ -198,12 +199,15 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
             interpolated: 0,
         };
     }
-    for (row, posture) in data.chunks_exact_mut(dims).zip(&body.posture) {
-        for (p, &part) in set.parts.iter().enumerate() {
-            let v = PARTS[part].1.measure(posture).unwrap_or(Vec3::NAN);
-            row[p * 3..p * 3 + 3].copy_from_slice(&v.to_array());
-        }
-    }
+    // Frames are independent: on every core.
+    data.par_chunks_exact_mut(dims)
+        .zip(&body.posture)
+        .for_each(|(row, posture)| {
+            for (p, &part) in set.parts.iter().enumerate() {
+                let v = PARTS[part].1.measure(posture).unwrap_or(Vec3::NAN);
+                row[p * 3..p * 3 + 3].copy_from_slice(&v.to_array());
+            }
+        });
     if set.motion {
         let [yaw, vx, vz] = body_motion_rates(body);
         let base = set.parts.len() * 3;
