@@ -218,7 +218,15 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
         }
     }
     let mut interpolated = vec![false; frames];
-    for d in 0..dims {
+    // One pass finds the columns with a gap; only those are walked (a strided walk
+    // per column is a pass over the whole table each).
+    let mut has_gap = vec![false; dims];
+    for row in data.chunks_exact(dims) {
+        for (gap, v) in has_gap.iter_mut().zip(row) {
+            *gap |= !v.is_finite();
+        }
+    }
+    for d in (0..dims).filter(|&d| has_gap[d]) {
         fill_missing(&mut data, dims, d, &mut interpolated);
     }
     Features {
@@ -321,6 +329,9 @@ pub fn body_height_mm(body: &BodyMotion) -> f32 {
 /// out marker noise, short enough to place a boundary within a few frames.
 const ACTIVITY_HALF_WINDOW_S: f64 = 0.1;
 
+/// Dimensions whose prefix sums [`activity`] holds at once.
+const ACTIVITY_BLOCK: usize = 8;
+
 /// How fast the features change at every frame (feature units per second): the
 /// distance between the mean features of the windows just after and just before the
 /// frame, over the time between their centres. Near the noise floor in a held pose,
@@ -329,20 +340,30 @@ pub fn activity(features: &Features) -> Vec<f32> {
     let n = features.frames();
     let dims = features.dims;
     let k = ((ACTIVITY_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
-    // One dimension at a time: a prefix sum makes every window mean O(1), and only one
-    // dimension's sums are held at once.
+    // A prefix sum per dimension makes every window mean O(1). Dimensions go in
+    // blocks, so that the table is read row by row (a strided pass per dimension is a
+    // pass over the whole table each) while only a block's sums are held at once; the
+    // squares still add up in dimension order.
     let mut sq = vec![0.0f64; n];
-    let mut prefix = vec![0.0f64; n + 1];
-    for d in 0..dims {
+    let mut prefix = vec![0.0f64; ACTIVITY_BLOCK * (n + 1)];
+    for block in (0..dims).step_by(ACTIVITY_BLOCK) {
+        let width = ACTIVITY_BLOCK.min(dims - block);
         for i in 0..n {
-            prefix[i + 1] = prefix[i] + f64::from(features.data[i * dims + d]);
+            let row = &features.data[i * dims + block..i * dims + block + width];
+            for (j, &v) in row.iter().enumerate() {
+                let p = &mut prefix[j * (n + 1)..(j + 1) * (n + 1)];
+                p[i + 1] = p[i] + f64::from(v);
+            }
         }
         for (i, acc) in sq.iter_mut().enumerate() {
             let (a, b) = (i.saturating_sub(k), (i + k + 1).min(n));
             if i > a && b > i + 1 {
-                let before = (prefix[i] - prefix[a]) / (i - a) as f64;
-                let after = (prefix[b] - prefix[i + 1]) / (b - i - 1) as f64;
-                *acc += (after - before).powi(2);
+                for j in 0..width {
+                    let p = &prefix[j * (n + 1)..(j + 1) * (n + 1)];
+                    let before = (p[i] - p[a]) / (i - a) as f64;
+                    let after = (p[b] - p[i + 1]) / (b - i - 1) as f64;
+                    *acc += (after - before).powi(2);
+                }
             }
         }
     }
