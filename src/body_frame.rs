@@ -153,13 +153,40 @@ impl BodyTransform {
     }
 }
 
+/// A frame's transform as kept for every frame: 48 bytes where the SIMD affine takes
+/// 64 (its columns padded to 16); exact both ways.
+#[derive(Clone, Copy, Debug)]
+struct StoredTransform {
+    matrix: Mat3,
+    translation: Vec3,
+}
+
+impl From<BodyTransform> for StoredTransform {
+    fn from(t: BodyTransform) -> Self {
+        StoredTransform {
+            matrix: Mat3::from(t.0.matrix3),
+            translation: Vec3::from(t.0.translation),
+        }
+    }
+}
+
+impl StoredTransform {
+    fn load(self) -> BodyTransform {
+        BodyTransform(Affine3A::from_mat3_translation(
+            self.matrix,
+            self.translation,
+        ))
+    }
+}
+
 /// Body motion of a whole recording: the transform of every frame (None where the
 /// waist triangle is missing or degenerate) and the roles in posture coordinates.
 #[derive(Clone, Debug)]
 pub struct BodyMotion {
     pub rate: Hz,
     pub correction: Correction,
-    pub transforms: Vec<Option<BodyTransform>>,
+    /// Per frame, None where the waist triangle is missing or degenerate.
+    transforms: Vec<Option<StoredTransform>>,
     /// Each role in the body frame of the same frame (posture coordinates).
     pub posture: Vec<[BodyPos; Role::COUNT]>,
     /// Frames without a usable waist frame, as spans, with the reason.
@@ -188,7 +215,10 @@ impl BodyMotion {
             .map(|roles| match waist_of(roles) {
                 Ok(w) => {
                     let t = BodyTransform::new(correction, w);
-                    (Some(t), roles.map(|p| t.apply(DevicePos(p))))
+                    (
+                        Some(StoredTransform::from(t)),
+                        roles.map(|p| t.apply(DevicePos(p))),
+                    )
                 }
                 Err(_) => (None, [BodyPos::MISSING; Role::COUNT]),
             })
@@ -216,6 +246,20 @@ impl BodyMotion {
         })
     }
 
+    /// The transform of one frame; None where it has no waist frame (or is past the end).
+    pub fn transform(&self, frame: Frame) -> Option<BodyTransform> {
+        self.transforms
+            .get(frame.0)
+            .copied()
+            .flatten()
+            .map(StoredTransform::load)
+    }
+
+    /// The transform of every frame, in order.
+    pub fn transforms(&self) -> impl Iterator<Item = Option<BodyTransform>> + '_ {
+        self.transforms.iter().map(|t| t.map(StoredTransform::load))
+    }
+
     /// Whether the role has any sample at all.
     pub fn has(&self, role: Role) -> bool {
         self.present[role.index()]
@@ -232,7 +276,7 @@ impl BodyMotion {
         anchor: Frame,
         frames: FrameSpan,
     ) -> Option<Vec<[BodyPos; ANCHORED_ROLES.len()]>> {
-        let t = self.transforms.get(anchor.0).copied().flatten()?;
+        let t = self.transform(anchor)?;
         Some(
             self.anchored_device
                 .get(frames.range())?
@@ -255,7 +299,7 @@ fn waist_of(roles: &[Vec3; Role::COUNT]) -> Result<WaistFrame, WaistProblem> {
 /// The spans of frames without a transform, each with its reason.
 fn waist_gaps(
     device: &RoleTrajectories,
-    transforms: &[Option<BodyTransform>],
+    transforms: &[Option<StoredTransform>],
 ) -> Vec<(FrameSpan, WaistProblem)> {
     let mut gaps: Vec<(FrameSpan, WaistProblem)> = Vec::new();
     for (f, (roles, t)) in device.points.iter().zip(transforms).enumerate() {

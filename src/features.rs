@@ -10,7 +10,7 @@
 use crate::angles::{direction, triangle_normal};
 use crate::body_frame::{BodyMotion, BodyPos};
 use crate::marker_set::Role;
-use crate::units::Hz;
+use crate::units::{Frame, Hz};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -270,8 +270,7 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
     let n = body.frame_count();
     let height = body_height_mm(body).max(1.0);
     let heading: Vec<Option<f32>> = body
-        .transforms
-        .iter()
+        .transforms()
         .map(|t| {
             t.map(|t| {
                 // Row 2 of the rotation is the body's front in device coordinates.
@@ -281,8 +280,7 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
         })
         .collect();
     let origin: Vec<Option<Vec3>> = body
-        .transforms
-        .iter()
+        .transforms()
         .map(|t| t.map(|t| Vec3::from(t.0.inverse().translation)))
         .collect();
     let k = ((DERIVATIVE_HALF_WINDOW_S * body.rate.0).round() as usize).max(1);
@@ -300,7 +298,7 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
                 - std::f32::consts::PI;
             yaw[i] = dh / dt;
         }
-        if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], body.transforms[i]) {
+        if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], body.transform(Frame(i))) {
             let v = Vec3::from(t.0.matrix3 * glam::Vec3A::from((o1 - o0) / dt)) / height;
             vx[i] = v.x;
             vz[i] = v.z;
@@ -330,7 +328,7 @@ pub fn body_height_mm(body: &BodyMotion) -> f32 {
 const ACTIVITY_HALF_WINDOW_S: f64 = 0.1;
 
 /// Dimensions whose prefix sums [`activity`] holds at once.
-const ACTIVITY_BLOCK: usize = 8;
+const ACTIVITY_BLOCK: usize = 4;
 
 /// How fast the features change at every frame (feature units per second): the
 /// distance between the mean features of the windows just after and just before the
