@@ -71,22 +71,20 @@ pub const TRACE_POINTS: usize = 120;
 /// The student's tempo relative to the teacher along the furi, percent (+ faster),
 /// from the local slope of the path over a window of a tenth of the furi.
 pub fn tempo_curve(path: &FramePath, student_rate: Hz, teacher_rate: Hz) -> Vec<f64> {
-    let (Some(first), Some(last)) = (path.first(), path.last()) else {
+    let Some(teacher_at) = teacher_frames(path, Pick::Last) else {
         return Vec::new();
     };
-    let span = (last.0 - first.0).max(1);
-    // The teacher frame reached at each student frame (the last one on the path).
-    let mut teacher_at = vec![0usize; span + 1];
-    for &(s, t) in path {
-        teacher_at[s - first.0] = t;
-    }
+    let span = (teacher_at.len() - 1).max(1);
     let half = (span / 20).max(1);
     (0..TEMPO_POINTS)
         .map(|p| {
             let centre = p * span / (TEMPO_POINTS - 1).max(1);
-            let (a, b) = (centre.saturating_sub(half), (centre + half).min(span));
+            let (a, b) = (
+                centre.saturating_sub(half),
+                (centre + half).min(teacher_at.len() - 1),
+            );
             let student_s = (b - a) as f64 / student_rate.0;
-            let teacher_s = (teacher_at[b] as f64 - teacher_at[a] as f64) / teacher_rate.0;
+            let teacher_s = (teacher_at[b] - teacher_at[a]) / teacher_rate.0;
             if student_s > 0.0 {
                 (teacher_s / student_s - 1.0) * 100.0
             } else {
@@ -96,6 +94,43 @@ pub fn tempo_curve(path: &FramePath, student_rate: Hz, teacher_rate: Hz) -> Vec<
         .collect()
 }
 
+/// Which teacher frame stands for a student frame the path holds several of.
+#[derive(Clone, Copy)]
+enum Pick {
+    First,
+    Last,
+}
+
+/// The teacher frame the path reaches at every student frame from its first to its
+/// last, linear between the student frames the path has: a path stretched back from
+/// the matching rate has one only every few frames. None for an empty path.
+fn teacher_frames(path: &FramePath, pick: Pick) -> Option<Vec<f64>> {
+    let (first, last) = (path.first()?.0, path.last()?.0);
+    let mut known: Vec<(usize, usize)> = Vec::with_capacity(path.len());
+    for &(s, t) in path {
+        match known.last_mut() {
+            Some(k) if k.0 == s => {
+                if matches!(pick, Pick::Last) {
+                    k.1 = t;
+                }
+            }
+            _ => known.push((s, t)),
+        }
+    }
+    let mut at = vec![0.0; last - first + 1];
+    for pair in known.windows(2) {
+        let ((s0, t0), (s1, t1)) = (pair[0], pair[1]);
+        for s in s0..s1 {
+            let w = (s - s0) as f64 / (s1 - s0) as f64;
+            at[s - first] = t0 as f64 + (t1 as f64 - t0 as f64) * w;
+        }
+    }
+    if let Some(&(s, t)) = known.last() {
+        at[s - first] = t as f64;
+    }
+    Some(at)
+}
+
 /// Traces of every measured angle at evenly spaced student frames, with the aligned
 /// teacher frames.
 pub fn traces(
@@ -103,15 +138,11 @@ pub fn traces(
     teacher: &AngleSeries,
     path: &FramePath,
 ) -> (Vec<AngleTrace>, Vec<[usize; 2]>) {
-    let (Some(first), Some(last)) = (path.first(), path.last()) else {
+    let (Some(first), Some(teacher_at)) = (path.first(), teacher_frames(path, Pick::First)) else {
         return (Vec::new(), Vec::new());
     };
-    let span = last.0 - first.0;
+    let span = teacher_at.len() - 1;
     let points = TRACE_POINTS.min(span + 1);
-    let mut teacher_at = vec![0usize; span + 1];
-    for &(s, t) in path.iter().rev() {
-        teacher_at[s - first.0] = t;
-    }
     let aligned: Vec<[usize; 2]> = (0..points)
         .map(|p| {
             let offset = if points > 1 {
@@ -119,7 +150,7 @@ pub fn traces(
             } else {
                 0
             };
-            [first.0 + offset, teacher_at[offset]]
+            [first.0 + offset, teacher_at[offset].round() as usize]
         })
         .collect();
     let traces = student
@@ -194,6 +225,37 @@ mod tests {
         for t in &tempo[2..TEMPO_POINTS - 2] {
             assert!((t + 50.0).abs() < 6.0, "{t}");
         }
+    }
+
+    #[test]
+    fn a_path_with_student_frames_only_every_few_frames_has_a_steady_tempo() {
+        // Stretched from a quarter-rate alignment: a student frame every 4, the
+        // teacher at 80% of the student's frames.
+        let path: Vec<(usize, usize)> = (0..=100).map(|c| (50 + 4 * c, (16 * c) / 5)).collect();
+        let tempo = tempo_curve(&path, Hz(120.0), Hz(120.0));
+        assert_eq!(tempo.len(), TEMPO_POINTS);
+        for t in &tempo {
+            assert!((t + 20.0).abs() < 2.5, "{tempo:?}");
+        }
+        let at = teacher_frames(&path, Pick::First).unwrap();
+        assert_eq!(at.len(), 401);
+        assert_eq!((at[0], at[400]), (0.0, 320.0));
+        assert!(at.windows(2).all(|w| w[1] >= w[0]));
+        assert!((at[2] - 1.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn where_the_path_holds_several_teacher_frames_the_pick_says_which() {
+        let path = [(10, 0), (10, 1), (10, 2), (11, 3), (13, 5)];
+        assert_eq!(
+            teacher_frames(&path, Pick::First).unwrap(),
+            vec![0.0, 3.0, 4.0, 5.0]
+        );
+        assert_eq!(
+            teacher_frames(&path, Pick::Last).unwrap(),
+            vec![2.0, 3.0, 4.0, 5.0]
+        );
+        assert!(teacher_frames(&[], Pick::Last).is_none());
     }
 
     #[test]
