@@ -125,6 +125,15 @@ fn worker_panic_child() {
     let tmp = capture_folder();
     let dir = tmp.path();
     let live = Live::start(WatchSettings::new(dir));
+    // The threads the analysis computes on are worker threads to the panic hook.
+    let names = rayon::broadcast(|_| std::thread::current().name().map(str::to_string));
+    for name in names {
+        assert!(
+            name.as_deref()
+                .is_some_and(|n| n.starts_with(furi::app::worker::THREAD_PREFIX)),
+            "{name:?}"
+        );
+    }
     live.wait_until("the watcher listed the folder", |app| app.mode.is_some());
     let folder = dir.join("sessions/fuji_musume");
     for take in TAKES {

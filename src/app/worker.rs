@@ -42,8 +42,22 @@ pub struct Workers {
     threads: Vec<JoinHandle<()>>,
 }
 
+/// Names the threads the analysis core computes on (rayon's pool) as worker
+/// threads, so that the panic hook treats a panic there as a worker's: caught and
+/// shown on the session's row, not the end of the terminal session. The pool is
+/// made once per process; a pool already made is left as it is.
+fn name_compute_threads() {
+    let built = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("{THREAD_PREFIX}-compute-{i}"))
+        .build_global();
+    if let Err(e) = built {
+        log::debug!("compute threads not renamed: {e}");
+    }
+}
+
 impl Workers {
     pub fn spawn(events: Sender<AppEvent>, gate: Option<WorkerGate>) -> std::io::Result<Workers> {
+        name_compute_threads();
         let (analyse_tx, analyse_rx) = channel();
         let (light_tx, light_rx) = channel();
         let a = spawn_lane("analyse", analyse_rx, events.clone(), gate)?;
