@@ -148,7 +148,7 @@ fn check_utf8(row: &csv::ByteRecord, line: usize) -> Result<(), ReadError> {
 
 /// Reads a native CSV file from memory.
 pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
-    read_from(bytes)
+    read_from_sized(bytes, bytes.len() as u64)
 }
 
 /// Reads a native CSV file from a stream, one row at a time, so that a long take is

@@ -25,9 +25,25 @@ pub fn decode(bytes: &[u8]) -> Cow<'_, str> {
 /// One line split into trimmed cells. Quotes around a whole cell are removed (no
 /// text format furi reads puts a separator inside quotes).
 pub fn cells(line: &str, separator: char) -> Vec<&str> {
-    line.split(separator)
-        .map(|c| c.trim().trim_matches('"').trim())
-        .collect()
+    let mut out = Vec::new();
+    cells_into(line, separator, &mut out);
+    out
+}
+
+/// [`cells`] into a vector kept from row to row (no allocation per row).
+pub fn cells_into<'a>(line: &'a str, separator: char, out: &mut Vec<&'a str>) {
+    out.clear();
+    out.extend(line.split(separator).map(unquoted));
+}
+
+/// A cell trimmed, and without the quotes around it if it has them.
+fn unquoted(cell: &str) -> &str {
+    let cell = cell.trim();
+    if cell.starts_with('"') || cell.ends_with('"') {
+        cell.trim_matches('"').trim()
+    } else {
+        cell
+    }
 }
 
 /// Whether every cell of a row is empty.
@@ -43,21 +59,30 @@ pub fn coordinate(
     decimal_comma: bool,
 ) -> Result<f32, ReadError> {
     let cell = cell.map(|c| c.trim()).unwrap_or("");
-    if cell.is_empty()
-        || cell.eq_ignore_ascii_case("nan")
-        || cell.eq_ignore_ascii_case("-nan")
-        || cell.eq_ignore_ascii_case("1.#qnan")
-    {
+    if cell.is_empty() {
         return Ok(f32::NAN);
     }
+    // fast-float and the standard library both round correctly: the same values,
+    // several times faster.
     let parsed = if decimal_comma {
-        cell.replace(',', ".").parse::<f32>()
+        fast_float2::parse::<f32, _>(cell.replace(',', "."))
     } else {
-        cell.parse::<f32>()
+        fast_float2::parse::<f32, _>(cell)
     };
-    parsed.ok().filter(|v| v.is_finite()).ok_or_else(|| {
-        ReadError::syntax(line, format!("column {column}: '{cell}' is not a number"))
-    })
+    match parsed {
+        Ok(v) if v.is_finite() => Ok(v),
+        // The spellings of a missing sample, looked at only when a cell is no number.
+        _ if cell.eq_ignore_ascii_case("nan")
+            || cell.eq_ignore_ascii_case("-nan")
+            || cell.eq_ignore_ascii_case("1.#qnan") =>
+        {
+            Ok(f32::NAN)
+        }
+        _ => Err(ReadError::syntax(
+            line,
+            format!("column {column}: '{cell}' is not a number"),
+        )),
+    }
 }
 
 /// A sample from three coordinates, missing when any coordinate is, or (by option)
@@ -73,7 +98,9 @@ pub fn sample(x: f32, y: f32, z: f32, scale: f32, zeros_missing: bool) -> Vec3 {
 
 /// A number cell that must be there (frame numbers, rates).
 pub fn number(cell: &str) -> Option<f64> {
-    cell.trim().parse::<f64>().ok().filter(|v| v.is_finite())
+    fast_float2::parse::<f64, _>(cell.trim())
+        .ok()
+        .filter(|v| v.is_finite())
 }
 
 #[cfg(test)]

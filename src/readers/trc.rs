@@ -185,11 +185,19 @@ fn read_rows(
         first_frame: None,
         warnings: Vec::new(),
     };
+    // Sized from the lines actually there (not from a header count), and never past
+    // what their bytes could hold ("x,y,z," takes six at least).
+    let data = lines.get(from..).unwrap_or(&[]);
+    let data_bytes: usize = data.iter().map(|l| l.len() + 1).sum();
+    rows.positions
+        .reserve(data.len().saturating_mul(markers).min(data_bytes / 6));
+    rows.times.reserve(data.len());
     let (mut wider, mut shorter, mut jumps) = (0usize, 0usize, 0usize);
     let mut previous: Option<i64> = None;
+    let mut row: Vec<&str> = Vec::with_capacity(width);
     for (i, line) in lines.iter().enumerate().skip(from) {
         let line_no = i + 1;
-        let row = cells(line, separator);
+        text::cells_into(line, separator, &mut row);
         if text::is_blank(&row) {
             continue;
         }
