@@ -18,7 +18,7 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt, symlink};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
-use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session};
+use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session, settled};
 
 /// Everything that says a file or folder was written: type, size, mode, modification
 /// time and a hash of the bytes, for every entry outside reports/. A folder's entry
@@ -263,12 +263,7 @@ fn files_that_vanish_are_cut_short_or_replaced_while_queued_or_analysed() {
     });
     gate.open();
 
-    live.wait_until("everything settled", |app| {
-        let r = rows(app);
-        r.len() == 5
-            && r.iter()
-                .all(|r| r.status == "done" || r.status.starts_with("error"))
-    });
+    live.wait_until("everything settled", |app| settled(app, 5));
     let r = rows(&live.app());
     assert!(row(&r, "fuji_musume/gone.csv").is_none(), "{r:#?}");
     let status = |name: &str| row(&r, name).unwrap().status.clone();

@@ -12,7 +12,7 @@ use furi::app::config::WatchSettings;
 use furi::report::Report;
 use std::path::Path;
 use std::process::Command;
-use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session};
+use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session, settled};
 
 const TAKES: [&str; 3] = ["s1_take1.csv", "s2_take1.csv", "s3_take1.csv"];
 
@@ -139,12 +139,7 @@ fn worker_panic_child() {
     for take in TAKES {
         drop_in(&folder.join(take), &sample_session("fuji_musume", take));
     }
-    live.wait_until("all three settled", |app| {
-        let r = rows(app);
-        r.len() == 3
-            && r.iter()
-                .all(|r| r.status == "done" || r.status.starts_with("error"))
-    });
+    live.wait_until("all three settled", |app| settled(app, 3));
     let r = rows(&live.app());
     let status = |take: &str| {
         row(&r, &format!("fuji_musume/{take}"))

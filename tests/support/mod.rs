@@ -134,6 +134,14 @@ pub struct Row {
     pub unwritten: bool,
 }
 
+/// Whether the app lists exactly `count` sessions and each is done or an error.
+pub fn settled(app: &App, count: usize) -> bool {
+    let r = rows(app);
+    r.len() == count
+        && r.iter()
+            .all(|r| r.status == "done" || r.status.starts_with("error"))
+}
+
 pub fn rows(app: &App) -> Vec<Row> {
     app.sessions
         .sorted()
