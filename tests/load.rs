@@ -149,7 +149,7 @@ fn thirty_sessions_at_once_are_each_analysed_once_and_keys_get_through() {
 }
 
 #[test]
-#[ignore = "200 analyses, about a minute; asserts the 100 ms key latency"]
+#[ignore = "200 analyses at once (seconds to a minute); asserts the 100 ms key latency"]
 fn two_hundred_sessions_at_once_with_keys_answered_within_100ms() {
     let b = burst(200);
     assert!(b.handled_while_busy >= 50, "{} keys", b.handled_while_busy);
@@ -158,7 +158,7 @@ fn two_hundred_sessions_at_once_with_keys_answered_within_100ms() {
 }
 
 #[test]
-#[ignore = "a 20-minute session (about 50 MB) written over 30 s; about two minutes"]
+#[ignore = "a 20-minute session (about 50 MB) written over 30 s; under a minute"]
 fn a_twenty_minute_session_written_in_64k_chunks_over_30s_is_analysed_once() {
     let rec =
         furi::synth::long_session(11, furi::units::Hz(60.0), furi::units::Seconds(1200.0)).unwrap();
