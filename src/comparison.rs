@@ -131,6 +131,16 @@ fn teacher_frames(path: &FramePath, pick: Pick) -> Option<Vec<f64>> {
     Some(at)
 }
 
+/// Trace values are kept to 1/TRACE_STEPS_PER_DEG degree (0.01°), far below what markers resolve: printed with all
+/// of an f32's digits, the traces would be most of a report's size.
+const TRACE_STEPS_PER_DEG: f32 = 100.0;
+
+fn to_trace_step(deg: f32) -> f32 {
+    // Dividing by a whole number gives the f32 nearest to the rounded value, which
+    // prints as it.
+    (deg * TRACE_STEPS_PER_DEG).round() / TRACE_STEPS_PER_DEG
+}
+
 /// Traces of every measured angle at evenly spaced student frames, with the aligned
 /// teacher frames.
 pub fn traces(
@@ -160,8 +170,14 @@ pub fn traces(
         .filter(|(a, _)| aligned.iter().any(|&[s, _]| student.get(s, *a).is_some()))
         .map(|(a, def)| AngleTrace {
             name: def.name.to_string(),
-            student: aligned.iter().map(|&[s, _]| student.get(s, a)).collect(),
-            teacher: aligned.iter().map(|&[_, t]| teacher.get(t, a)).collect(),
+            student: aligned
+                .iter()
+                .map(|&[s, _]| student.get(s, a).map(to_trace_step))
+                .collect(),
+            teacher: aligned
+                .iter()
+                .map(|&[_, t]| teacher.get(t, a).map(to_trace_step))
+                .collect(),
         })
         .collect();
     (traces, aligned)

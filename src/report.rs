@@ -136,8 +136,15 @@ pub struct Summary {
 }
 
 impl Report {
+    /// Indented, for people (`furi analyze --json`).
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// On one line, for the report files: the traces are most of a report, and
+    /// indenting them more than doubles its size.
+    pub fn to_json_compact(&self) -> String {
+        serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 
     pub fn from_json(text: &str) -> Result<Report, String> {

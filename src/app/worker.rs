@@ -426,7 +426,7 @@ pub fn write_report(report: &Report, paths: &ReportPaths) -> Result<(), String> 
     // The CSV first: the JSON is what says a report is there and current, so once it
     // is, its CSV is too.
     write(&paths.csv, report.furi_csv())?;
-    write(&paths.json, report.to_json())
+    write(&paths.json, report.to_json_compact())
 }
 
 /// An error as one line for a session's row: without the session's own path (the row
