@@ -154,3 +154,43 @@ fn bad_input_is_a_one_line_error_naming_the_file() {
         .unwrap();
     assert_one_line_error(&out, "empty_story", "no marker files");
 }
+
+/// `furi analyze --json | head` and the like: a reader that stops early ends the
+/// command quietly (exit 0), never with a panic's 101.
+#[test]
+fn a_reader_that_stops_early_is_not_an_error() {
+    let (session, teacher) = first_session();
+    let runs: [Vec<std::ffi::OsString>; 2] = [
+        vec![
+            "analyze".into(),
+            session.clone().into(),
+            "--teacher".into(),
+            teacher.into(),
+            "--json".into(),
+        ],
+        vec!["angles".into(), "--csv".into(), session.into()],
+    ];
+    for args in runs {
+        let mut child = furi()
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Closed before a byte is read: the output (far more than a pipe holds)
+        // meets a closed pipe.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

@@ -30,9 +30,9 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
     let (story, session) = (story?, session?);
     let report = analyze_prepared(&session, &story, &options, &mut |_| true)?;
     if args.json {
-        println!("{}", report.to_json());
+        super::print_stdout(report.to_json() + "\n")?;
     } else {
-        print!("{}", table(&report));
+        super::print_stdout(table(&report))?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -20,10 +20,19 @@ pub struct AnglesArgs {
 pub fn run(args: &AnglesArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
     let prepared = prepare(&args.file, &options)?;
-    let angles = &prepared.angles;
-    let rate = prepared.body.rate;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
+    super::unless_reader_left(write_angles(&mut out, args, &prepared))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_angles(
+    out: &mut impl Write,
+    args: &AnglesArgs,
+    prepared: &furi::analysis::PreparedRecording,
+) -> std::io::Result<()> {
+    let angles = &prepared.angles;
+    let rate = prepared.body.rate;
     if args.csv {
         let mut line = String::from("time");
         for d in &angles.defs {
@@ -80,6 +89,5 @@ pub fn run(args: &AnglesArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
-    out.flush()?;
-    Ok(ExitCode::SUCCESS)
+    out.flush()
 }

@@ -31,18 +31,19 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let rb = analyze_prepared(&b, &story, &options, &mut |_| true)?;
     let takes = compare_takes(&a, &ra, &b, &rb);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&takes)?);
+        super::print_stdout(serde_json::to_string_pretty(&takes)? + "\n")?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
-        "{:<20} {:>8} {:>8} {:>8} {:>9} {:>6}",
+    let mut text = format!(
+        "{:<20} {:>8} {:>8} {:>8} {:>9} {:>6}\n",
         "furi", "dur_a_s", "dur_b_s", "diff_s", "angle_rms", "score"
     );
     for t in &takes {
-        println!(
-            "{:<20} {:>8.3} {:>8.3} {:>+8.3} {:>9.2} {:>6.1}",
+        text.push_str(&format!(
+            "{:<20} {:>8.3} {:>8.3} {:>+8.3} {:>9.2} {:>6.1}\n",
             t.name, t.duration_a_s, t.duration_b_s, t.duration_diff_s, t.angle_rms_deg, t.score
-        );
+        ));
     }
+    super::print_stdout(text)?;
     Ok(ExitCode::SUCCESS)
 }

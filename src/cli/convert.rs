@@ -2,7 +2,6 @@ use clap::{Args, ValueEnum};
 use furi::error::Error;
 use furi::readers::{self, ReadOptions, native_csv};
 use furi::recording::Recording;
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -43,7 +42,7 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     }
     match &args.output {
         Some(path) => furi::report::write_atomic(path, &out).map_err(|e| Error::io(path, e))?,
-        None => print_stdout(&out)?,
+        None => super::print_stdout(&out)?,
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -77,14 +76,5 @@ fn csv_safe_labels(recording: Recording) -> (Recording, Vec<String>) {
     ) {
         Ok(safe) => (safe, notes),
         Err(_) => (recording, Vec::new()),
-    }
-}
-
-/// Writes to standard output; a reader that stops early (`| head`) is not an error.
-pub fn print_stdout(bytes: &[u8]) -> anyhow::Result<()> {
-    let mut stdout = std::io::stdout().lock();
-    match stdout.write_all(bytes).and_then(|()| stdout.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => Ok(other?),
     }
 }

@@ -19,9 +19,9 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
     let evaluation = evaluate(&args.dir, &options)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&evaluation)?);
+        super::print_stdout(serde_json::to_string_pretty(&evaluation)? + "\n")?;
     } else {
-        print!("{}", table(&evaluation));
+        super::print_stdout(table(&evaluation))?;
     }
     Ok(if evaluation.errors.is_empty() {
         ExitCode::SUCCESS

@@ -85,7 +85,7 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     } else {
         info.text()
     };
-    super::convert::print_stdout(text.as_bytes())?;
+    super::print_stdout(text.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -130,6 +130,24 @@ pub fn bundled_samples() -> PathBuf {
     }
 }
 
+/// Writes to standard output; a reader that stops early (`| head`) is not an error.
+pub fn print_stdout(bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let written = stdout
+        .write_all(bytes.as_ref())
+        .and_then(|()| stdout.flush());
+    Ok(unless_reader_left(written)?)
+}
+
+/// A write to standard output cut short because its reader stopped early is done.
+pub fn unless_reader_left(written: std::io::Result<()>) -> std::io::Result<()> {
+    match written {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
+    }
+}
+
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         None => watch::run(&watch::WatchArgs::on(bundled_samples())),
