@@ -6,20 +6,14 @@ use common::*;
 #[test]
 fn analyze_json_has_the_contract_keys() {
     let (session, teacher) = first_session();
-    let out = furi()
-        .arg("analyze")
-        .arg(&session)
-        .arg("--teacher")
-        .arg(&teacher)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        furi()
+            .arg("analyze")
+            .arg(&session)
+            .arg("--teacher")
+            .arg(&teacher)
+            .arg("--json"),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let furi = v["furi"].as_array().unwrap();
     assert!(!furi.is_empty());
     for f in furi {
@@ -60,15 +54,14 @@ fn analyze_json_has_the_contract_keys() {
 #[test]
 fn analyze_prints_a_table_by_default() {
     let (session, teacher) = first_session();
-    let out = furi()
-        .arg("analyze")
-        .arg(&session)
-        .arg("--teacher")
-        .arg(&teacher)
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let stdout = stdout_of(
+        furi()
+            .arg("analyze")
+            .arg(&session)
+            .arg("--teacher")
+            .arg(&teacher),
+    );
+    let text = String::from_utf8(stdout).unwrap();
     assert!(
         text.contains("present") && text.contains("diff_s"),
         "{text}"
@@ -78,18 +71,8 @@ fn analyze_prints_a_table_by_default() {
 #[test]
 fn angles_csv_has_a_row_per_frame() {
     let (session, _) = first_session();
-    let out = furi()
-        .arg("angles")
-        .arg(&session)
-        .arg("--csv")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let stdout = stdout_of(furi().arg("angles").arg(&session).arg("--csv"));
+    let text = String::from_utf8(stdout).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("time,r_elbow,"), "{header}");

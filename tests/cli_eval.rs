@@ -5,18 +5,7 @@ use common::*;
 
 #[test]
 fn eval_json_reports_errors_and_presence() {
-    let out = furi()
-        .arg("eval")
-        .arg(samples())
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json_of(furi().arg("eval").arg(samples()).arg("--json"));
     let overall = &v["overall"];
     for key in [
         "presence_precision",
@@ -52,17 +41,11 @@ fn eval_json_reports_errors_and_presence() {
 
 #[test]
 fn the_anchored_criterion_is_available_for_comparison() {
-    let out = furi()
-        .args(["eval", "--criterion", "anchored", "--json"])
-        .arg(samples())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        furi()
+            .args(["eval", "--criterion", "anchored", "--json"])
+            .arg(samples()),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["criterion"], "anchored");
     assert!(v["overall"]["hits"].as_u64().unwrap() > 0);
 }
@@ -70,21 +53,15 @@ fn the_anchored_criterion_is_available_for_comparison() {
 #[test]
 fn compare_two_takes_of_one_student() {
     let s = samples();
-    let out = furi()
-        .arg("compare")
-        .arg(s.join("sessions/fuji_musume/s1_take1.csv"))
-        .arg(s.join("sessions/fuji_musume/s1_take2.csv"))
-        .arg("--teacher")
-        .arg(s.join("teacher/fuji_musume"))
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json_of(
+        furi()
+            .arg("compare")
+            .arg(s.join("sessions/fuji_musume/s1_take1.csv"))
+            .arg(s.join("sessions/fuji_musume/s1_take2.csv"))
+            .arg("--teacher")
+            .arg(s.join("teacher/fuji_musume"))
+            .arg("--json"),
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let takes = v.as_array().unwrap();
     assert_eq!(takes.len(), 3);
     for t in takes {

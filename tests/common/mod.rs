@@ -23,3 +23,19 @@ pub fn first_session() -> (PathBuf, PathBuf) {
 pub fn furi() -> Command {
     Command::new(env!("CARGO_BIN_EXE_furi"))
 }
+
+/// Runs a command that must succeed (its standard error shown if not); its output.
+pub fn stdout_of(command: &mut Command) -> Vec<u8> {
+    let out = command.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// [`stdout_of`], parsed as JSON.
+pub fn json_of(command: &mut Command) -> serde_json::Value {
+    serde_json::from_slice(&stdout_of(command)).unwrap()
+}
