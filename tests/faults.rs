@@ -13,50 +13,13 @@ mod support;
 use furi::app::config::WatchSettings;
 use furi::app::gate::WorkerGate;
 use furi::report::{self, Report};
-use std::collections::BTreeMap;
 use std::os::unix::fs::{MetadataExt, PermissionsExt, symlink};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
-use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session, settled};
-
-/// Everything that says a file or folder was written: type, size, mode, modification
-/// time and a hash of the bytes, for every entry outside reports/. A folder's entry
-/// includes its modification time, so a file created and removed again shows too.
-fn fingerprint(dir: &Path) -> BTreeMap<PathBuf, String> {
-    fn hash(bytes: &[u8]) -> u64 {
-        // FNV-1a: enough to see a change.
-        bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        })
-    }
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p == dir.join("reports") {
-                continue;
-            }
-            let m = std::fs::symlink_metadata(&p).unwrap();
-            let mut line = format!(
-                "{:?} {} {:o} {}.{}",
-                m.file_type(),
-                m.len(),
-                m.mode(),
-                m.mtime(),
-                m.mtime_nsec()
-            );
-            if m.is_dir() {
-                stack.push(p.clone());
-            } else if m.is_file() {
-                line.push_str(&format!(" {:x}", hash(&std::fs::read(&p).unwrap())));
-            }
-            out.insert(p.strip_prefix(dir).unwrap().to_path_buf(), line);
-        }
-    }
-    out
-}
+use support::{
+    Live, capture_folder, drop_in, fingerprint, report_on_disk, row, rows, sample_session, settled,
+};
 
 fn furi(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_furi"))

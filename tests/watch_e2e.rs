@@ -5,6 +5,8 @@
 //! under sessions/), and their reports must appear. Waits are bounded (60 s), by
 //! polling the file system; nothing asserts on timing.
 
+mod support;
+
 use furi::app::config::WatchSettings;
 use furi::app::event::{AppEvent, WatchEvent};
 use furi::app::runtime::run_headless;
@@ -13,7 +15,6 @@ use furi::recording::{Format, Recording, SourceMeta};
 use furi::report::Report;
 use furi::units::Hz;
 use glam::Vec3;
-use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -192,26 +193,6 @@ fn write_slowly(path: &Path, text: &str, chunks: usize, pause: Duration) {
     }
 }
 
-/// Every file below `dir` (except reports/) with its content, to check it is untouched.
-fn contents(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p == dir.join("reports") {
-                continue;
-            }
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.insert(p.clone(), std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
-}
-
 /// Waits (bounded) for a report of `size` bytes of session to be written.
 fn wait_for_report(path: &Path, size: usize) -> Report {
     let start = Instant::now();
@@ -339,10 +320,10 @@ fn sessions_written_in_chunks_renamed_or_loose_get_reports() {
         let csv = std::fs::read_to_string(reports.join(format!("{stem}.csv"))).unwrap();
         assert_eq!(csv.lines().count(), 1 + report.furi.len(), "{csv}");
     }
-    let before = contents(&dir);
+    let before = support::fingerprint(&dir);
     watcher.stop();
     // Nothing but reports/ was written, and no temporary file is left there.
-    assert_eq!(contents(&dir), before);
+    assert_eq!(support::fingerprint(&dir), before);
     let leftovers: Vec<_> = std::fs::read_dir(&reports)
         .unwrap()
         .flatten()
@@ -359,7 +340,11 @@ fn sessions_written_in_chunks_renamed_or_loose_get_reports() {
         dir.join("teacher").join(STORY).join("02_mawashi.csv"),
         dir.join("teacher").join(STORY).join("story.toml"),
     ];
-    let mut found: Vec<PathBuf> = before.keys().cloned().collect();
+    let mut found: Vec<PathBuf> = before
+        .keys()
+        .map(|k| dir.join(k))
+        .filter(|p| p.is_file())
+        .collect();
     found.sort();
     let mut expected_sorted = expected;
     expected_sorted.sort();
