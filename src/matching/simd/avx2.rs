@@ -56,6 +56,9 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     ends: &mut [(f32, f32)],
 ) {
     const { assert!(F == 1 || F == 2) };
+    if !ws.fits(frames, ends, F, D) {
+        return;
+    }
     let Workspace {
         m,
         dims,
@@ -67,9 +70,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         last2,
     } = ws;
     let (m, dims, stride) = (*m, *dims, *stride);
-    if frames.len() != F * dims || ends.len() != F || dims == 0 || m == 0 || (D != 0 && D != dims) {
-        return;
-    }
     // Whole blocks up to the last reference frame; lanes past it are never read.
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;

@@ -208,6 +208,18 @@ impl ColumnState {
 const MAX_LANES: usize = 16;
 
 impl Workspace {
+    /// Whether a sweep of `group` session frames (`frames` holding their features,
+    /// `ends` one entry each) fits this workspace: the bounds every path's unchecked
+    /// loads rely on. `fixed_dims` is the dimensions a path instance was made for,
+    /// 0 for any.
+    fn fits(&self, frames: &[f32], ends: &[(f32, f32)], group: usize, fixed_dims: usize) -> bool {
+        self.dims > 0
+            && self.m > 0
+            && frames.len() == group * self.dims
+            && ends.len() == group
+            && (fixed_dims == 0 || fixed_dims == self.dims)
+    }
+
     fn new(reference: &Reference) -> Self {
         let (m, dims) = (reference.frames, reference.dims);
         let stride = m.div_ceil(MAX_LANES) * MAX_LANES;

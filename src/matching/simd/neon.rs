@@ -16,9 +16,11 @@ pub(super) const GROUP: usize = 1;
 /// The column of the one session frame in `frames`.
 #[target_feature(enable = "neon")]
 pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)]) {
+    if !ws.fits(frames, ends, 1, 0) {
+        return;
+    }
     let Workspace {
         m,
-        dims,
         stride,
         reference,
         prev,
@@ -26,10 +28,7 @@ pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)])
         last,
         ..
     } = ws;
-    let (m, dims, stride) = (*m, *dims, *stride);
-    if frames.len() != dims || ends.len() != 1 || dims == 0 || m == 0 {
-        return;
-    }
+    let (m, stride) = (*m, *stride);
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;
     let end_lane = (m - 1) % W;
