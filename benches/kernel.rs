@@ -60,18 +60,30 @@ fn paths(c: &mut Criterion) {
         group.warm_up_time(Duration::from_millis(500));
         group.measurement_time(Duration::from_secs(3));
         for path in simd::available_paths() {
-            group.bench_function(BenchmarkId::from_parameter(path), |b| {
-                b.iter(|| {
-                    simd::subsequence_with(
-                        path,
-                        black_box(&reference),
-                        Series::new(black_box(&session), dims),
-                    )
-                })
-            });
+            bench_match(&mut group, path, path, &reference, &session, dims);
         }
         group.finish();
     }
+}
+
+/// One benchmark: the reference matched in the session along `path`.
+fn bench_match(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: impl std::fmt::Display,
+    path: KernelPath,
+    reference: &Reference,
+    session: &[f32],
+    dims: usize,
+) {
+    group.bench_function(BenchmarkId::from_parameter(id), |b| {
+        b.iter(|| {
+            simd::subsequence_with(
+                path,
+                black_box(reference),
+                Series::new(black_box(session), dims),
+            )
+        })
+    });
 }
 
 fn growth(c: &mut Criterion) {
@@ -87,15 +99,7 @@ fn growth(c: &mut Criterion) {
         for n in [N, 86_400, 432_000] {
             let session = walk(n, dims, 2, bound);
             group.throughput(Throughput::Elements((M * n) as u64));
-            group.bench_function(BenchmarkId::from_parameter(n), |b| {
-                b.iter(|| {
-                    simd::subsequence_with(
-                        path,
-                        black_box(&reference),
-                        Series::new(black_box(&session), dims),
-                    )
-                })
-            });
+            bench_match(&mut group, n, path, &reference, &session, dims);
         }
         group.finish();
     }
