@@ -5,7 +5,7 @@
 //! data outside the range where the vector paths skip the divisions.
 
 use furi::matching::simd::{self, KernelPath};
-use furi::matching::{EndMatch, Reference, Series, kernel, subsequence, subsequence_many};
+use furi::matching::{EndMatch, Reference, Series, kernel, subsequence};
 use proptest::prelude::*;
 
 /// splitmix64: a small deterministic generator, so failures reproduce.
@@ -223,22 +223,6 @@ fn the_dispatched_kernel_is_one_of_the_paths_and_agrees() {
     let r = Reference::new(Series::new(&reference, 3));
     let s = Series::new(&session, 3);
     same(&subsequence(&r, s), &kernel::subsequence_scalar(&r, s)).unwrap();
-}
-
-#[test]
-fn several_references_give_each_reference_its_own_answer() {
-    let mut rng = Rng(9);
-    let session = series(&mut rng, Data::RandomWalk, 400, 2);
-    let references: Vec<Reference> = [30, 61, 17]
-        .iter()
-        .map(|&m| Reference::new(Series::new(&series(&mut rng, Data::RandomWalk, m, 2), 2)))
-        .collect();
-    let s = Series::new(&session, 2);
-    let many = subsequence_many(&references, s);
-    assert_eq!(many.len(), 3);
-    for (reference, out) in references.iter().zip(&many) {
-        same(out, &kernel::subsequence_scalar(reference, s)).unwrap();
-    }
 }
 
 #[test]

@@ -16,13 +16,3 @@ pub use kernel::{EndMatch, Reference, Series};
 pub fn subsequence(reference: &Reference, session: Series<'_>) -> Vec<EndMatch> {
     simd::subsequence_with(simd::best_path(), reference, session)
 }
-
-/// [`subsequence`] of several references against one session, one reference per
-/// core (rayon's pool); the answers are in the order of `references`.
-pub fn subsequence_many(references: &[Reference], session: Series<'_>) -> Vec<Vec<EndMatch>> {
-    use rayon::prelude::*;
-    references
-        .par_iter()
-        .map(|reference| subsequence(reference, session))
-        .collect()
-}
