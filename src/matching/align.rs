@@ -126,7 +126,9 @@ mod tests {
     fn identical_series_align_on_the_diagonal() {
         let a: Vec<f32> = (0..20).map(|i| (i as f32 * 0.3).sin()).collect();
         let al = align(Series::new(&a, 1), Series::new(&a, 1)).unwrap();
-        assert_eq!(al.cost, 0.0);
+        // The dot-product form of the local cost leaves rounding residues of about
+        // 2^-24 of the squared values, not exact zeros.
+        assert!(al.cost < 1e-6, "{}", al.cost);
         assert_eq!(al.path, (0..20).map(|i| (i, i)).collect::<Vec<_>>());
     }
 

@@ -10,9 +10,12 @@
 //! the matcher from preferring short matches (the paper's furi came out too short).
 //! At each cell the predecessor with the lowest normalised cost is kept.
 //!
-//! Local cost: squared Euclidean distance between feature vectors, summed over the
-//! dimensions in order. The recurrence and its arithmetic are fixed here; the SIMD
-//! paths in [`super::simd`] must reproduce them to the bit.
+//! Local cost: squared Euclidean distance between feature vectors, as
+//! |r|^2 + |s|^2 - 2 r.s with fused multiply-adds (see [`squared_distances`]): one
+//! fused multiply-add per dimension and cell, where the difference form needs a
+//! subtraction, a multiplication and an addition, so the vector kernels run about
+//! twice as fast on many dimensions. The recurrence and its arithmetic are fixed here;
+//! the SIMD paths in [`super::simd`] must reproduce them to the bit.
 
 /// A feature series: `frames` rows of `dims` values, row-major.
 #[derive(Clone, Copy, Debug)]
@@ -45,6 +48,8 @@ pub struct Reference {
     pub dims: usize,
     /// `by_dim[k * frames + j]`
     pub by_dim: Vec<f32>,
+    /// `norms[j]`: [`squared_norm`] of reference frame j.
+    pub norms: Vec<f32>,
 }
 
 impl Reference {
@@ -56,10 +61,12 @@ impl Reference {
                 by_dim[k * frames + j] = *v;
             }
         }
+        let norms = (0..frames).map(|j| squared_norm(series.row(j))).collect();
         Reference {
             frames,
             dims,
             by_dim,
+            norms,
         }
     }
 
@@ -128,21 +135,81 @@ impl Columns {
 }
 
 /// Squared distances from one session frame to every reference frame, into
-/// `out[PAD..]`, summed dimension by dimension.
+/// `out[PAD..]`.
 pub(crate) fn local_costs_scalar(reference: &Reference, frame: &[f32], out: &mut [f32]) {
     squared_distances(reference, frame, &mut out[PAD..]);
 }
 
-/// Squared distances from one frame to every reference frame, into `out` (one per
-/// reference frame), summed dimension by dimension: one loop over the reference
-/// frames per dimension, which the compiler vectorises.
+/// |v|^2, the squares summed over the dimensions in order with fused multiply-adds:
+/// the one definition of a frame's norm that every path uses.
+pub(crate) fn squared_norm(v: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has FMA (checked just above).
+        return unsafe { squared_norm_fma(v) };
+    }
+    squared_norm_in_order(v)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn squared_norm_fma(v: &[f32]) -> f32 {
+    squared_norm_in_order(v)
+}
+
+#[inline(always)]
+fn squared_norm_in_order(v: &[f32]) -> f32 {
+    v.iter().fold(0.0, |acc, &x| x.mul_add(x, acc))
+}
+
+/// The local cost from the dot-product form, once its sum is complete. Near-equal
+/// frames can cancel to a tiny negative number, which is no distance: it becomes 0.
+/// A NaN stays NaN (the test is written so that it fails for NaN), as the vector
+/// paths' `max(0, x)` keeps it.
+#[inline(always)]
+pub(crate) fn clamp_cancellation(sum: f32) -> f32 {
+    if 0.0 > sum { 0.0 } else { sum }
+}
+
+/// Squared distances from one frame s to every reference frame r, into `out` (one per
+/// reference frame): `(|r|^2 + |s|^2)`, then `r_k (-2 s_k)` added with one fused
+/// multiply-add per dimension k in order, then [`clamp_cancellation`]. Doubling is
+/// exact, so the only roundings are the additions the vector paths make too. For
+/// features of comparable magnitude (the matcher's are unit vectors and rates) the
+/// cancellation error is a few 2^-24 of |r|^2 + |s|^2, far below any difference of
+/// posture that matters.
 pub(crate) fn squared_distances(reference: &Reference, frame: &[f32], out: &mut [f32]) {
-    out.fill(0.0);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has FMA (checked just above).
+        return unsafe { squared_distances_fma(reference, frame, out) };
+    }
+    // Without hardware FMA, `mul_add` is computed in software: slower, the same bits.
+    squared_distances_in_order(reference, frame, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn squared_distances_fma(reference: &Reference, frame: &[f32], out: &mut [f32]) {
+    squared_distances_in_order(reference, frame, out);
+}
+
+/// The loops of [`squared_distances`], one over the reference frames per dimension,
+/// which the compiler vectorises.
+#[inline(always)]
+fn squared_distances_in_order(reference: &Reference, frame: &[f32], out: &mut [f32]) {
+    let frame_norm = squared_norm_in_order(frame);
+    for (o, &r) in out.iter_mut().zip(&reference.norms) {
+        *o = r + frame_norm;
+    }
     for (k, &s) in frame.iter().enumerate() {
+        let minus_twice = -2.0 * s;
         for (o, &r) in out.iter_mut().zip(reference.dim(k)) {
-            let d = r - s;
-            *o += d * d;
+            *o = r.mul_add(minus_twice, *o);
         }
+    }
+    for o in out.iter_mut() {
+        *o = clamp_cancellation(*o);
     }
 }
 
@@ -310,7 +377,9 @@ pub(crate) mod tests {
         let r = Reference::new(Series::new(&reference, 2));
         let out = subsequence_scalar(&r, Series::new(&session, 2));
         let end = offset + 19;
-        assert_eq!(out[end].cost, 0.0);
+        // Not exactly 0: the dot-product form leaves rounding residues of a few
+        // 2^-24 of the frames' squared norms (here about 1).
+        assert!(out[end].cost < 1e-6, "{}", out[end].cost);
         assert_eq!(out[end].start as usize, offset);
         let best = out
             .iter()

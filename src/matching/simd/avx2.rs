@@ -14,22 +14,22 @@ const W: usize = 8;
 /// Session frames per pass.
 pub(super) const GROUP: usize = 2;
 
-/// Columns of the session frames in `frames` (one per entry of `ends`). With
+/// Columns of the session frames given by `queries` (one per entry of `ends`). With
 /// `fast`, comparisons are decided without dividing where [`super::decide`] allows
 /// it (the caller has checked the data).
-#[target_feature(enable = "avx2")]
-pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)], fast: bool) {
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], fast: bool) {
     macro_rules! dispatch {
         ($f:literal) => {
             match (ws.dims, fast) {
-                (1, true) => sweep_n::<$f, 1, true>(ws, frames, ends),
-                (2, true) => sweep_n::<$f, 2, true>(ws, frames, ends),
-                (3, true) => sweep_n::<$f, 3, true>(ws, frames, ends),
-                (_, true) => sweep_n::<$f, 0, true>(ws, frames, ends),
-                (1, false) => sweep_n::<$f, 1, false>(ws, frames, ends),
-                (2, false) => sweep_n::<$f, 2, false>(ws, frames, ends),
-                (3, false) => sweep_n::<$f, 3, false>(ws, frames, ends),
-                (_, false) => sweep_n::<$f, 0, false>(ws, frames, ends),
+                (1, true) => sweep_n::<$f, 1, true>(ws, queries, ends),
+                (2, true) => sweep_n::<$f, 2, true>(ws, queries, ends),
+                (3, true) => sweep_n::<$f, 3, true>(ws, queries, ends),
+                (_, true) => sweep_n::<$f, 0, true>(ws, queries, ends),
+                (1, false) => sweep_n::<$f, 1, false>(ws, queries, ends),
+                (2, false) => sweep_n::<$f, 2, false>(ws, queries, ends),
+                (3, false) => sweep_n::<$f, 3, false>(ws, queries, ends),
+                (_, false) => sweep_n::<$f, 0, false>(ws, queries, ends),
             }
         };
     }
@@ -48,28 +48,30 @@ struct Cells {
 }
 
 /// `F` session frames per pass (1 or 2); `D` the dimensions if fixed, 0 for any.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline(never)]
 fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     ws: &mut Workspace,
-    frames: &[f32],
+    queries: &[f32],
     ends: &mut [(f32, f32)],
 ) {
     const { assert!(F == 1 || F == 2) };
-    if !ws.fits(frames, ends, F, D) {
+    if !ws.fits(queries, ends, F, D) {
         return;
     }
     let Workspace {
         m,
         dims,
-        stride,
+        stride: _,
         reference,
+        norms,
         prev,
         prev2,
         last,
         last2,
+        ..
     } = ws;
-    let (m, dims, stride) = (*m, *dims, *stride);
+    let (m, dims) = (*m, *dims);
     // Whole blocks up to the last reference frame; lanes past it are never read.
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;
@@ -101,10 +103,12 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         // array PAD + stride long and the reference dims x stride, so x0 - 2 >= 0,
         // x0 + W <= PAD + stride and k * stride + j0 + W <= dims * stride.
         unsafe {
-            let ref_at = |k: usize| _mm256_loadu_ps(reference.as_ptr().add(k * stride + j0));
+            let ref_at =
+                |k: usize| _mm256_loadu_ps(reference.as_ptr().add(Workspace::offset(dims, j0, k)));
             // The group's local costs, dimension by dimension for both columns at once
             // (interleaving the two chains of dependent additions hides their latency).
-            let locals = local_costs::<F, D>(ref_at, frames, dims);
+            let norms_at = _mm256_loadu_ps(norms.as_ptr().add(j0));
+            let locals = local_costs::<F, D>(ref_at, norms_at, queries, dims);
             let load = |v: &Vec<f32>, back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
             // Predecessor cells carry weight + 3 (`ColumnState::onward`).
             let mut up_left = Cells {
@@ -177,32 +181,36 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
 }
 
 /// Squared distances of the block's reference frames to each of the `F` session
-/// frames (rows of `frames`), each summed over the dimensions in order. `D` is the
-/// dimension count if fixed at compile time, 0 otherwise.
-#[target_feature(enable = "avx2")]
+/// frames, from their squared norms and the frames' queries (`queries`, as
+/// `write_queries` makes them): the scalar kernel's `squared_distances`, lane by
+/// lane. `D` is the dimension count if fixed at compile time, 0 otherwise.
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn local_costs<const F: usize, const D: usize>(
     ref_at: impl Fn(usize) -> __m256,
-    frames: &[f32],
+    norms: __m256,
+    queries: &[f32],
     dims: usize,
 ) -> [__m256; F] {
-    let mut d = [_mm256_setzero_ps(); F];
     let dims = if D == 0 { dims } else { D };
+    // SAFETY: `Workspace::fits` checked that `queries` holds F x (dims + 1) values.
+    // Unchecked, so that the broadcasts are hoisted out of the sweep's loop (fixed
+    // dimensions) or read straight from memory by the multiply-adds.
+    let query =
+        |f: usize, k: usize| _mm256_set1_ps(unsafe { *queries.get_unchecked(f * (dims + 1) + k) });
+    let mut sums: [__m256; F] = std::array::from_fn(|f| _mm256_add_ps(norms, query(f, 0)));
     for k in 0..dims {
         let r = ref_at(k);
-        for (f, d) in d.iter_mut().enumerate() {
-            let s = frames.get(f * dims + k).copied().unwrap_or(0.0);
-            let t = _mm256_sub_ps(r, _mm256_set1_ps(s));
-            let t = _mm256_mul_ps(t, t);
-            // 0 + t is t exactly (t >= 0), so the first term needs no addition.
-            *d = if k == 0 { t } else { _mm256_add_ps(*d, t) };
+        for (f, sum) in sums.iter_mut().enumerate() {
+            *sum = _mm256_fmadd_ps(r, query(f, k + 1), *sum);
         }
     }
-    d
+    // max(0, x) is the scalar `clamp_cancellation`: 0 where 0 > x, else x (NaN kept).
+    sums.map(|sum| _mm256_max_ps(_mm256_setzero_ps(), sum))
 }
 
 /// `cur` moved up `BYTES / 4` lanes, the lanes below 0 taken from `before`.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn shift_by<const BYTES: i32>(cur: __m256, before: __m256) -> __m256 {
     let (c, p) = (_mm256_castps_si256(cur), _mm256_castps_si256(before));
@@ -213,14 +221,14 @@ fn shift_by<const BYTES: i32>(cur: __m256, before: __m256) -> __m256 {
 }
 
 /// `cur` moved up one lane, lane 0 taken from `before`.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn shift_one(cur: __m256, before: __m256) -> __m256 {
     shift_by::<12>(cur, before)
 }
 
 /// `cur` moved up `BY` lanes (1 or 2), the lanes below 0 taken from `before`.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn shift<const BY: usize>(cur: Cells, before: Cells) -> Cells {
     if BY == 1 {
@@ -237,7 +245,7 @@ fn shift<const BY: usize>(cur: Cells, before: Cells) -> Cells {
 }
 
 /// Lane `i` of `v`.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn lane(v: __m256, i: usize) -> f32 {
     let mut out = [0.0f32; W];
@@ -248,7 +256,7 @@ fn lane(v: __m256, i: usize) -> f32 {
 
 /// The scalar kernel's choice: diag, replaced by long session if its normalised
 /// cost is lower, replaced by long reference if lower still (strict `<`).
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn choose<const FAST: bool>(
     diag: Cells,
@@ -288,7 +296,7 @@ fn choose<const FAST: bool>(
 
 /// Lanes (all bits set) where `a` is surely less than `b` by normalised cost, and
 /// lanes where the cross-product rule of [`super::decide`] settles it either way.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn cross(a: Cells, b: Cells) -> (__m256, __m256) {
     let p = _mm256_castps_si256(_mm256_mul_ps(a.cost, b.weight));
@@ -301,7 +309,7 @@ fn cross(a: Cells, b: Cells) -> (__m256, __m256) {
     (_mm256_castsi256_ps(less), _mm256_castsi256_ps(decided))
 }
 
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 #[inline]
 fn blend(take: __m256, keep: Cells, new: Cells) -> Cells {
     Cells {

@@ -1,12 +1,13 @@
 //! The AVX-512F sweep: 16 reference frames per vector, several session frames per
 //! pass over the reference.
 //!
-//! A pass computes the columns of [`group`] consecutive session frames block by block:
-//! for a block of 16 reference frames, column i, then i + 1 (which reads column i's
-//! block and the previous block's last lanes, both still in registers), and so on.
-//! Only the group's last two columns go to memory, so the working arrays (larger
-//! than L1 for a 20 s reference) are streamed once per group instead of once per
-//! session frame.
+//! A pass computes the columns of [`PASS`] consecutive session frames block by
+//! block: for a block of 16 reference frames, column i, then i + 1 (which reads
+//! column i's block and the previous block's last lanes, both still in registers).
+//! Only the pass's last two columns go to memory, so the working arrays (larger than
+//! L1 for a 20 s reference) are streamed once per pass instead of once per session
+//! frame. With many dimensions the local costs of a whole [`group`] are computed
+//! first, as a small matrix product; with few, inside the pass.
 
 use std::arch::x86_64::*;
 
@@ -14,43 +15,189 @@ use super::Workspace;
 use super::decide::UNDECIDED_UP_TO;
 use crate::matching::kernel::PAD;
 
-const W: usize = 16;
+const W: usize = super::MAX_LANES;
 
-/// Session frames per pass: 4 halves the memory traffic of 2, which pays when the
-/// local cost streams many dimensions; with few, the shorter dependency chain
-/// through a block's columns (each reads the one before) is faster (measured).
+/// Session frames per call. With many dimensions their local costs are computed
+/// first, as one small matrix product over the reference (which is then read once
+/// per group rather than once per pass), then their columns in passes of [`PASS`]
+/// frames; with few, one pass computes both.
 pub(super) fn group(dims: usize) -> usize {
-    if dims <= 4 { 2 } else { 4 }
+    if dims <= FUSED_DIMS { PASS } else { 4 * PASS }
 }
 
-/// Columns of the session frames in `frames` (one per entry of `ends`); see the
+/// Up to this many dimensions the local costs are cheap, and are computed inside
+/// the recurrence's loop instead of ahead of it (faster there, measured: storing and
+/// reloading them costs more than they do).
+const FUSED_DIMS: usize = 3;
+
+/// Session frames whose columns share one pass over the reference: each pass reads
+/// the previous column's block in registers, and two keep the chain through a
+/// block's columns short (measured against four).
+const PASS: usize = 2;
+
+/// Columns of the session frames given by `queries` (one per entry of `ends`); see the
 /// module doc. Weights make the recurrence independent of the frames' indices.
 /// With `fast`, comparisons are decided without dividing where [`super::decide`]
 /// allows it (the caller has checked the data).
 #[target_feature(enable = "avx512f")]
-pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)], fast: bool) {
-    // Instances for the common dimensions let the compiler keep the reference block
-    // in registers across the group's columns.
-    macro_rules! dispatch {
-        ($f:literal) => {
-            match (ws.dims, fast) {
-                (1, true) => sweep_n::<$f, 1, true>(ws, frames, ends),
-                (2, true) => sweep_n::<$f, 2, true>(ws, frames, ends),
-                (3, true) => sweep_n::<$f, 3, true>(ws, frames, ends),
-                (_, true) => sweep_n::<$f, 0, true>(ws, frames, ends),
-                (1, false) => sweep_n::<$f, 1, false>(ws, frames, ends),
-                (2, false) => sweep_n::<$f, 2, false>(ws, frames, ends),
-                (3, false) => sweep_n::<$f, 3, false>(ws, frames, ends),
-                (_, false) => sweep_n::<$f, 0, false>(ws, frames, ends),
-            }
+pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], fast: bool) {
+    let frames = ends.len();
+    if !ws.fits(queries, ends, frames, 0) || !(frames == 1 || frames.is_multiple_of(PASS)) {
+        return;
+    }
+    // Instances for the common dimensions keep the frames' values in registers.
+    if ws.dims <= FUSED_DIMS && frames <= PASS {
+        return match (frames, ws.dims, fast) {
+            (1, 1, true) => sweep_n::<1, 1, true>(ws, queries, 0, ends),
+            (1, 2, true) => sweep_n::<1, 2, true>(ws, queries, 0, ends),
+            (1, _, true) => sweep_n::<1, 3, true>(ws, queries, 0, ends),
+            (1, 1, false) => sweep_n::<1, 1, false>(ws, queries, 0, ends),
+            (1, 2, false) => sweep_n::<1, 2, false>(ws, queries, 0, ends),
+            (1, _, false) => sweep_n::<1, 3, false>(ws, queries, 0, ends),
+            (_, 1, true) => sweep_n::<PASS, 1, true>(ws, queries, 0, ends),
+            (_, 2, true) => sweep_n::<PASS, 2, true>(ws, queries, 0, ends),
+            (_, _, true) => sweep_n::<PASS, 3, true>(ws, queries, 0, ends),
+            (_, 1, false) => sweep_n::<PASS, 1, false>(ws, queries, 0, ends),
+            (_, 2, false) => sweep_n::<PASS, 2, false>(ws, queries, 0, ends),
+            (_, _, false) => sweep_n::<PASS, 3, false>(ws, queries, 0, ends),
         };
     }
-    if ends.len() == 4 {
-        dispatch!(4)
-    } else if ends.len() == 2 {
-        dispatch!(2)
-    } else {
-        dispatch!(1)
+    local_cost_tile(ws, queries, frames);
+    let pass = frames.min(PASS);
+    for (first, ends) in ends.chunks_exact_mut(pass).enumerate() {
+        if first > 0 {
+            ws.advance(pass);
+        }
+        let first = first * pass;
+        match (pass, fast) {
+            (1, true) => sweep_n::<1, 0, true>(ws, queries, first, ends),
+            (1, false) => sweep_n::<1, 0, false>(ws, queries, first, ends),
+            (_, true) => sweep_n::<PASS, 0, true>(ws, queries, first, ends),
+            (_, false) => sweep_n::<PASS, 0, false>(ws, queries, first, ends),
+        }
+    }
+}
+
+/// The local costs of the session frames given by `queries` against every reference
+/// frame, into `ws.tile` (frame f's at `f * stride`): the scalar kernel's
+/// `squared_distances`, lane by lane. Four frames by three blocks at a time, so that
+/// twelve independent chains of multiply-adds hide their latency and each reference
+/// vector and broadcast value serves several.
+#[target_feature(enable = "avx512f")]
+fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
+    let (dims, stride) = (ws.dims, ws.stride);
+    if ws.tile.len() < frames * stride {
+        ws.tile.resize(frames * stride, 0.0);
+    }
+    let blocks = stride / W;
+    let mut first = 0;
+    while first < frames {
+        let count = [4, 2, 1]
+            .into_iter()
+            .find(|&c| first + c <= frames)
+            .unwrap_or(1);
+        let mut b = 0;
+        while b < blocks {
+            let together = if b + 3 <= blocks { 3 } else { 1 };
+            match (count, together) {
+                (4, 3) => tile_block::<4, 3>(ws, queries, first, b),
+                (4, _) => tile_block::<4, 1>(ws, queries, first, b),
+                (2, 3) => tile_block::<2, 3>(ws, queries, first, b),
+                (2, _) => tile_block::<2, 1>(ws, queries, first, b),
+                (_, 3) => tile_block::<1, 3>(ws, queries, first, b),
+                _ => tile_block::<1, 1>(ws, queries, first, b),
+            }
+            b += together;
+        }
+        first += count;
+    }
+    debug_assert!(first == frames && dims > 0);
+}
+
+/// The local costs of `F` session frames from `first` against `B` blocks of
+/// reference frames from block `b0`, into the tile.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn tile_block<const F: usize, const B: usize>(
+    ws: &mut Workspace,
+    queries: &[f32],
+    first: usize,
+    b0: usize,
+) {
+    let stride = ws.stride;
+    // SAFETY: the callers keep first + F within the call's frames, which
+    // `Workspace::fits` checked `queries` to hold, b0 + B within the blocks, and
+    // `local_cost_tile` made the tile frames x stride long.
+    unsafe {
+        let sums = local_costs::<F, 0, B>(&ws.reference, &ws.norms, ws.dims, queries, first, b0);
+        for (b, sums) in sums.iter().enumerate() {
+            for (f, &sum) in sums.iter().enumerate() {
+                let at = (first + f) * stride + (b0 + b) * W;
+                _mm512_storeu_ps(ws.tile.as_mut_ptr().add(at), sum);
+            }
+        }
+    }
+}
+
+/// The local costs of `F` session frames from `first` (given by `queries`, as
+/// `write_queries` makes them) against `B` blocks of reference frames from block
+/// `b0`: the scalar kernel's `squared_distances`, lane by lane. `D` is the
+/// dimension count if fixed at compile time, 0 otherwise.
+///
+/// # Safety
+/// `queries` holds (dims + 1) values for each of the frames `first..first + F`,
+/// and the blocks `b0..b0 + B` are within the workspace's `reference` and `norms`.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
+    reference: &[f32],
+    norms: &[f32],
+    dims: usize,
+    queries: &[f32],
+    first: usize,
+    b0: usize,
+) -> [[__m512; F]; B] {
+    let dims = if D == 0 { dims } else { D };
+    // SAFETY (every access below): as the caller promises. Unchecked, so that the
+    // broadcasts are hoisted (fixed dimensions) or loaded once per dimension.
+    unsafe {
+        let query = |f: usize, k: usize| {
+            _mm512_set1_ps(*queries.get_unchecked((first + f) * (dims + 1) + k))
+        };
+        let ref_at = |b: usize, k: usize| {
+            _mm512_loadu_ps(
+                reference
+                    .as_ptr()
+                    .add(Workspace::block_offset(dims, b0 + b, k)),
+            )
+        };
+        // Plain loops rather than `array::from_fn` and `map`, whose closures are not
+        // inlined into this function's target features.
+        let mut sums = [[_mm512_setzero_ps(); F]; B];
+        for (b, sums) in sums.iter_mut().enumerate() {
+            let norms = _mm512_loadu_ps(norms.as_ptr().add((b0 + b) * W));
+            for (f, sum) in sums.iter_mut().enumerate() {
+                *sum = _mm512_add_ps(norms, query(f, 0));
+            }
+        }
+        let mut q = [_mm512_setzero_ps(); F];
+        for k in 0..dims {
+            for (f, q) in q.iter_mut().enumerate() {
+                *q = query(f, k + 1);
+            }
+            for (b, sums) in sums.iter_mut().enumerate() {
+                let r = ref_at(b, k);
+                for (sum, &q) in sums.iter_mut().zip(&q) {
+                    *sum = _mm512_fmadd_ps(r, q, *sum);
+                }
+            }
+        }
+        // max(0, x) is the scalar `clamp_cancellation`: 0 where 0 > x, else x (NaN
+        // kept).
+        for sum in sums.iter_mut().flatten() {
+            *sum = _mm512_max_ps(_mm512_setzero_ps(), *sum);
+        }
+        sums
     }
 }
 
@@ -61,29 +208,51 @@ struct Cells {
     weight: __m512,
 }
 
-/// `F` session frames per pass (1, 2 or 4); `D` the dimensions if fixed, 0 for any.
+/// The columns of `F` session frames (1 or 2), the call's frames `first..`. With
+/// `D` = 0 their local costs are in the tile; otherwise `D` is the dimension count
+/// and they are computed here, one block ahead of the recurrence that waits for
+/// them.
 #[target_feature(enable = "avx512f")]
 #[inline(never)]
 fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     ws: &mut Workspace,
-    frames: &[f32],
+    queries: &[f32],
+    first: usize,
     ends: &mut [(f32, f32)],
 ) {
-    const { assert!(F == 1 || F == 2 || F == 4) };
-    if !ws.fits(frames, ends, F, D) {
-        return;
-    }
+    const { assert!(F == 1 || F == 2) };
     let Workspace {
         m,
         dims,
         stride,
         reference,
+        norms,
+        tile,
         prev,
         prev2,
         last,
         last2,
     } = ws;
     let (m, dims, stride) = (*m, *dims, *stride);
+    let frames_given = queries.len() >= (first + F) * (dims + 1);
+    // Fused: the call's only pass (first = 0).
+    let locals_given = if D == 0 {
+        tile.len() >= (first + F) * stride
+    } else {
+        D == dims && first == 0 && frames_given
+    };
+    if ends.len() != F || !locals_given {
+        return;
+    }
+    // SAFETY: checked just above (the queries for the frames, the blocks within
+    // the workspace).
+    let fused =
+        |b: usize| unsafe { local_costs::<F, D, 1>(reference, norms, dims, queries, 0, b)[0] };
+    let mut next_locals = if D == 0 {
+        [_mm512_setzero_ps(); F]
+    } else {
+        fused(0)
+    };
     // Whole blocks up to the last reference frame; lanes past it are never read.
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;
@@ -114,14 +283,20 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             u16::MAX
         };
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long and the reference dims x stride, so x0 - 2 >= 0,
-        // x0 + W <= PAD + stride and k * stride + j0 + W <= dims * stride.
+        // array PAD + stride long, so x0 - 2 >= 0 and x0 + W <= PAD + stride, and
+        // with D = 0 the tile holds (first + F) x stride values (checked above).
         unsafe {
-            let ref_at = |k: usize| _mm512_loadu_ps(reference.as_ptr().add(k * stride + j0));
-            // The group's local costs, dimension by dimension for all columns at once:
-            // each column's sum is one chain of dependent additions, and
-            // interleaving the columns' chains hides their latency.
-            let locals = local_costs::<F, D>(ref_at, frames, dims);
+            let locals: [__m512; F] = if D == 0 {
+                std::array::from_fn(|f| {
+                    _mm512_loadu_ps(tile.as_ptr().add((first + f) * stride + j0))
+                })
+            } else {
+                let locals = next_locals;
+                if b + 1 < blocks {
+                    next_locals = fused(b + 1);
+                }
+                locals
+            };
             // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, 2 x local cost
             // of column i0 - 1 at x.
             let load = |v: &Vec<f32>, back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
@@ -187,10 +362,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             if F > 1 {
                 column!(1);
             }
-            if F > 2 {
-                column!(2);
-                column!(3);
-            }
             before = cells;
             twice_before = twices;
             let store = |v: &mut Vec<f32>, x: __m512| _mm512_storeu_ps(v.as_mut_ptr().add(x0), x);
@@ -204,31 +375,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             }
         }
     }
-}
-
-/// Squared distances of the block's reference frames to each of the `F` session
-/// frames (rows of `frames`), each summed over the dimensions in order. `D` is the
-/// dimension count if fixed at compile time, 0 otherwise.
-#[target_feature(enable = "avx512f")]
-#[inline]
-fn local_costs<const F: usize, const D: usize>(
-    ref_at: impl Fn(usize) -> __m512,
-    frames: &[f32],
-    dims: usize,
-) -> [__m512; F] {
-    let mut d = [_mm512_setzero_ps(); F];
-    let dims = if D == 0 { dims } else { D };
-    for k in 0..dims {
-        let r = ref_at(k);
-        for (f, d) in d.iter_mut().enumerate() {
-            let s = frames.get(f * dims + k).copied().unwrap_or(0.0);
-            let t = _mm512_sub_ps(r, _mm512_set1_ps(s));
-            let t = _mm512_mul_ps(t, t);
-            // 0 + t is t exactly (t >= 0), so the first term needs no addition.
-            *d = if k == 0 { t } else { _mm512_add_ps(*d, t) };
-        }
-    }
-    d
 }
 
 /// `cur` moved up `by` lanes (1 or 2), the lanes below 0 taken from `before`.

@@ -23,10 +23,14 @@
 //! The argument needs every finite quantity in the normal range of f32, which
 //! [`division_free_applies`] guarantees from the data: every value is 0 or has
 //! 2^-27 <= |v| < 2^30 (unit-vector features reach 2^-27 only by accident), and
-//! there are fewer than 2^12 dimensions. Then two different values differ by at least
-//! 2^-50 (one ulp at 2^-27), so a non-zero local cost, and with it any non-zero
-//! accumulated cost, is at least 2^-100 and a non-zero quotient at least
-//! 2^-100 / 2^25, normal; a local cost is below 2^12 (2^31)^2 = 2^74 and an
+//! there are fewer than 2^12 dimensions. Then every value is a multiple of 2^-50
+//! (one ulp at 2^-27), every square and product of two values (and -2 times one) a
+//! multiple of 2^-100, and so is every sum the local cost forms from them (squared
+//! norms, fused multiply-adds): a multiple of 2^-100 rounds to one again, as long as
+//! it is at least 2^-100. So a non-zero local cost (negative sums are set to 0), and
+//! with it any non-zero accumulated cost, is at least 2^-100 and a non-zero quotient
+//! at least 2^-100 / 2^25, normal; a local cost is below
+//! |r|^2 + |s|^2 + 2 |r.s| <= 2^12 4 (2^30)^2 = 2^74 and an
 //! accumulated cost (total weight below 2^25) below 2^99, so products stay below
 //! 2^124, finite. Costs are then finite and
 //! non-negative, or +infinity for unreachable cells, never NaN. The rules above also

@@ -3,9 +3,10 @@
 //! Every cell of a column depends only on the two previous columns, so a column is
 //! vectorised over the reference index j: lane t of a vector is reference frame
 //! j0 + t. Local costs and recurrence are fused into one sweep over the reference.
-//! Each path reproduces [`super::kernel`] to the bit: the local cost is summed over
-//! dimensions k = 0..D in order without fused multiply-add, and the costs stored are
-//! the same sums; the three-way choice between diag, long session and long reference
+//! Each path reproduces [`super::kernel`] to the bit: the local cost starts from the
+//! same `|r|^2 + |s|^2` and adds `r_k (-2 s_k)` for k = 0..D in order with fused
+//! multiply-adds (fused on every path, so rounded once each, as the scalar
+//! `mul_add`), and the costs stored are the same sums; the three-way choice between diag, long session and long reference
 //! uses the same strict `<` on the same divisions, decided either by dividing or by
 //! the division-free test of the `decide` module where that test provably agrees.
 //!
@@ -34,7 +35,7 @@ mod neon;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum KernelPath {
     Scalar,
-    /// x86_64 AVX2, 8 lanes.
+    /// x86_64 AVX2 with FMA, 8 lanes.
     Avx2,
     /// x86_64 AVX-512F, 16 lanes.
     Avx512,
@@ -57,7 +58,10 @@ impl KernelPath {
         match self {
             KernelPath::Scalar => true,
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            KernelPath::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
             #[cfg(target_arch = "x86_64")]
             KernelPath::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
             // Advanced SIMD is part of the aarch64 baseline.
@@ -118,20 +122,20 @@ pub fn subsequence_with(
             reference,
             session,
             avx512::group(reference.dims),
-            |ws, frames, ends| {
+            |ws, queries, ends| {
                 // SAFETY: the CPU has AVX-512F (checked by `is_available`).
-                unsafe { avx512::sweep(ws, frames, ends, fast) }
+                unsafe { avx512::sweep(ws, queries, ends, fast) }
             },
         ),
         #[cfg(target_arch = "x86_64")]
-        KernelPath::Avx2 => run(reference, session, avx2::GROUP, |ws, frames, ends| {
-            // SAFETY: the CPU has AVX2 (checked by `is_available`).
-            unsafe { avx2::sweep(ws, frames, ends, fast) }
+        KernelPath::Avx2 => run(reference, session, avx2::GROUP, |ws, queries, ends| {
+            // SAFETY: the CPU has AVX2 and FMA (checked by `is_available`).
+            unsafe { avx2::sweep(ws, queries, ends, fast) }
         }),
         #[cfg(target_arch = "aarch64")]
-        KernelPath::Neon => run(reference, session, neon::GROUP, |ws, frames, ends| {
+        KernelPath::Neon => run(reference, session, neon::GROUP, |ws, queries, ends| {
             // SAFETY: Advanced SIMD is baseline on aarch64.
-            unsafe { neon::sweep(ws, frames, ends) }
+            unsafe { neon::sweep(ws, queries, ends) }
         }),
         _ => kernel::subsequence_scalar(reference, session),
     }
@@ -164,9 +168,14 @@ struct Workspace {
     m: usize,
     dims: usize,
     /// Reference frames rounded up to whole vectors of every width used.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     stride: usize,
-    /// `reference[k * stride + j]`, zero past the reference's end.
+    /// Block-major: the values of every dimension for 16 reference frames, then
+    /// the next 16 (see [`Workspace::offset`]), zero past the reference's end,
+    /// so that a block's local costs read one contiguous run of memory.
     reference: Vec<f32>,
+    /// `norms[j]`, the reference frames' squared norms, zero past the end.
+    norms: Vec<f32>,
     /// The two columns before the next session frame: index `j + PAD` is reference
     /// frame j, as in the scalar columns. `twice` is 2 x the local cost.
     prev: ColumnState,
@@ -174,6 +183,10 @@ struct Workspace {
     /// Where a sweep writes its last two columns.
     last: ColumnState,
     last2: ColumnState,
+    /// Local costs computed ahead of the recurrence by the paths that do (one row
+    /// of `stride` per session frame of a sweep).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    tile: Vec<f32>,
 }
 
 struct ColumnState {
@@ -215,31 +228,47 @@ impl Workspace {
     fn fits(&self, frames: &[f32], ends: &[(f32, f32)], group: usize, fixed_dims: usize) -> bool {
         self.dims > 0
             && self.m > 0
-            && frames.len() == group * self.dims
+            && frames.len() == group * (self.dims + 1)
             && ends.len() == group
             && (fixed_dims == 0 || fixed_dims == self.dims)
+    }
+
+    /// Where reference frame j's dimension k is in `reference`; a vector of up to
+    /// `MAX_LANES - j % MAX_LANES` lanes may load from there.
+    fn offset(dims: usize, j: usize, k: usize) -> usize {
+        Self::block_offset(dims, j / MAX_LANES, k) + j % MAX_LANES
+    }
+
+    /// [`Workspace::offset`] of the first frame of block `block` of `MAX_LANES`
+    /// frames, without the division the compiler cannot drop.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    fn block_offset(dims: usize, block: usize, k: usize) -> usize {
+        (block * dims + k) * MAX_LANES
     }
 
     fn new(reference: &Reference) -> Self {
         let (m, dims) = (reference.frames, reference.dims);
         let stride = m.div_ceil(MAX_LANES) * MAX_LANES;
         let mut padded = vec![0.0; dims * stride];
-        for (dst, src) in padded
-            .chunks_exact_mut(stride)
-            .zip(reference.by_dim.chunks_exact(m))
-        {
-            dst[..m].copy_from_slice(src);
+        for (k, values) in reference.by_dim.chunks_exact(m).enumerate() {
+            for (j, &v) in values.iter().enumerate() {
+                padded[Self::offset(dims, j, k)] = v;
+            }
         }
+        let mut norms = vec![0.0; stride];
+        norms[..m].copy_from_slice(&reference.norms);
         let len = PAD + stride;
         let mut ws = Workspace {
             m,
             dims,
             stride,
             reference: padded,
+            norms,
             prev: ColumnState::new(len),
             prev2: ColumnState::new(len),
             last: ColumnState::new(len),
             last2: ColumnState::new(len),
+            tile: Vec::new(),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
@@ -284,10 +313,21 @@ fn end_match(cost: f32, weight: f32, i: usize, m: usize) -> EndMatch {
     }
 }
 
-/// The driver of the vector paths. `sweep(ws, frames, ends)` computes the columns
-/// of the session frames `frames` (consecutive rows) in one sweep over the
-/// reference and writes each column's last cell (cost, weight) to `ends`; it is
-/// called with `group` frames at a time, and with single frames for the remainder.
+/// Session frames as the vector local costs read them, `dims + 1` values each: the
+/// frame's [`kernel::squared_norm`], then -2 x each value (exact), ready to broadcast.
+fn write_queries(frames: &[f32], dims: usize, out: &mut Vec<f32>) {
+    out.clear();
+    for frame in frames.chunks_exact(dims) {
+        out.push(kernel::squared_norm(frame));
+        out.extend(frame.iter().map(|&s| -2.0 * s));
+    }
+}
+
+/// The driver of the vector paths. `sweep(ws, queries, ends)` computes the columns
+/// of consecutive session frames, given as [`write_queries`] makes them, in one
+/// sweep over the reference and writes each column's last cell (cost, weight) to
+/// `ends`; it is called with `group` frames at a time, and with single frames for
+/// the remainder.
 fn run(
     reference: &Reference,
     session: Series<'_>,
@@ -298,6 +338,7 @@ fn run(
     let mut ws = Workspace::new(reference);
     let mut out = Vec::with_capacity(n);
     let mut ends = vec![(f32::INFINITY, 0.0); group];
+    let mut queries = Vec::with_capacity(group * (dims + 1));
     let mut i = 0;
     while i < n {
         let count = if i + group <= n { group } else { 1 };
@@ -307,7 +348,8 @@ fn run(
         ) else {
             break;
         };
-        sweep(&mut ws, frames, ends);
+        write_queries(frames, dims, &mut queries);
+        sweep(&mut ws, &queries, ends);
         out.extend(
             ends.iter()
                 .enumerate()

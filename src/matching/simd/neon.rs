@@ -13,22 +13,23 @@ const W: usize = 4;
 /// Session frames per pass.
 pub(super) const GROUP: usize = 1;
 
-/// The column of the one session frame in `frames`.
+/// The column of the one session frame given by `queries` (`write_queries`).
 #[target_feature(enable = "neon")]
-pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)]) {
-    if !ws.fits(frames, ends, 1, 0) {
+pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]) {
+    if !ws.fits(queries, ends, 1, 0) {
         return;
     }
     let Workspace {
         m,
-        stride,
+        dims,
         reference,
+        norms,
         prev,
         prev2,
         last,
         ..
     } = ws;
-    let (m, stride) = (*m, *stride);
+    let (m, dims) = (*m, *dims);
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;
     let end_lane = (m - 1) % W;
@@ -44,16 +45,15 @@ pub(super) fn sweep(ws: &mut Workspace, frames: &[f32], ends: &mut [(f32, f32)])
         // array PAD + stride long and the reference dims x stride, so x0 - 2 >= 0,
         // x0 + W <= PAD + stride and k * stride + j0 + W <= dims * stride.
         unsafe {
-            let mut d = vdupq_n_f32(0.0);
-            for (k, &s) in frames.iter().enumerate() {
-                let t = vsubq_f32(
-                    vld1q_f32(reference.as_ptr().add(k * stride + j0)),
-                    vdupq_n_f32(s),
-                );
-                let t = vmulq_f32(t, t);
-                // 0 + t is t exactly (t >= 0), so the first term needs no addition.
-                d = if k == 0 { t } else { vaddq_f32(d, t) };
+            // The scalar kernel's `squared_distances`: |r|^2 + |s|^2, one fused
+            // multiply-add of r_k (-2 s_k) per dimension, then max(0, x) (NaN kept).
+            let (frame_norm, minus_twice) = queries.split_first().unwrap_or((&0.0, &[]));
+            let mut d = vaddq_f32(vld1q_f32(norms.as_ptr().add(j0)), vdupq_n_f32(*frame_norm));
+            for (k, &s) in minus_twice.iter().enumerate() {
+                let r = vld1q_f32(reference.as_ptr().add(Workspace::offset(dims, j0, k)));
+                d = vfmaq_f32(d, r, vdupq_n_f32(s));
             }
+            let d = vmaxq_f32(vdupq_n_f32(0.0), d);
             let twice = vmulq_f32(two, d);
             let twice_left = vextq_f32::<3>(twice_before, twice);
             twice_before = twice;
