@@ -22,8 +22,18 @@ const W: usize = super::MAX_LANES;
 /// per group rather than once per pass), then their columns in passes of [`PASS`]
 /// frames; with few, one pass computes both.
 pub(super) fn group(dims: usize) -> usize {
-    if dims <= FUSED_DIMS { PASS } else { 4 * PASS }
+    if dims <= FUSED_DIMS {
+        PASS
+    } else {
+        TILE_FRAMES
+    }
 }
+
+/// Session frames whose local costs are computed together, by two blocks of
+/// reference frames at a time: 16 independent chains of multiply-adds, each
+/// reference vector loaded once for eight of them (fewer frames read the reference
+/// from L2 more often, more run out of registers; measured).
+const TILE_FRAMES: usize = 8;
 
 /// Up to this many dimensions the local costs are cheap, and are computed inside
 /// the recurrence's loop instead of ahead of it (faster there, measured: storing and
@@ -80,9 +90,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
 
 /// The local costs of the session frames given by `queries` against every reference
 /// frame, into `ws.tile` (frame f's at `f * stride`): the scalar kernel's
-/// `squared_distances`, lane by lane. Four frames by three blocks at a time, so that
-/// twelve independent chains of multiply-adds hide their latency and each reference
-/// vector and broadcast value serves several.
+/// `squared_distances`, lane by lane, [`TILE_FRAMES`] frames at a time.
 #[target_feature(enable = "avx512f")]
 fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
     let (dims, stride) = (ws.dims, ws.stride);
@@ -90,46 +98,62 @@ fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
         ws.tile.resize(frames * stride, 0.0);
     }
     let blocks = stride / W;
+    // Each chunk's queries dimension-major, so that one dimension's values for the
+    // chunk's frames are adjacent and addressed from one pointer.
+    let mut chunk_queries = std::mem::take(&mut ws.chunk_queries);
     let mut first = 0;
     while first < frames {
-        let count = [4, 2, 1]
-            .into_iter()
-            .find(|&c| first + c <= frames)
-            .unwrap_or(1);
+        // A group's frames together, a lone remainder frame alone.
+        let count = if first + TILE_FRAMES <= frames {
+            TILE_FRAMES
+        } else {
+            1
+        };
+        chunk_queries.clear();
+        for k in 0..=dims {
+            for f in first..first + count {
+                chunk_queries.push(queries.get(f * (dims + 1) + k).copied().unwrap_or(0.0));
+            }
+        }
         let mut b = 0;
         while b < blocks {
-            let together = if b + 3 <= blocks { 3 } else { 1 };
+            let together = if count == TILE_FRAMES { 2 } else { 4 };
+            let together = if b + together <= blocks { together } else { 1 };
+            let q = &chunk_queries;
             match (count, together) {
-                (4, 3) => tile_block::<4, 3>(ws, queries, first, b),
-                (4, _) => tile_block::<4, 1>(ws, queries, first, b),
-                (2, 3) => tile_block::<2, 3>(ws, queries, first, b),
-                (2, _) => tile_block::<2, 1>(ws, queries, first, b),
-                (_, 3) => tile_block::<1, 3>(ws, queries, first, b),
-                _ => tile_block::<1, 1>(ws, queries, first, b),
+                (TILE_FRAMES, 2) => tile_block::<TILE_FRAMES, 2>(ws, q, first, b),
+                (TILE_FRAMES, _) => tile_block::<TILE_FRAMES, 1>(ws, q, first, b),
+                (_, 4) => tile_block::<1, 4>(ws, q, first, b),
+                _ => tile_block::<1, 1>(ws, q, first, b),
             }
             b += together;
         }
         first += count;
     }
+    ws.chunk_queries = chunk_queries;
     debug_assert!(first == frames && dims > 0);
 }
 
-/// The local costs of `F` session frames from `first` against `B` blocks of
-/// reference frames from block `b0`, into the tile.
+/// The local costs of the `F` session frames from `first` (their queries
+/// dimension-major in `chunk`) against `B` blocks of reference frames from block
+/// `b0`, into the tile.
 #[target_feature(enable = "avx512f")]
 #[inline]
 fn tile_block<const F: usize, const B: usize>(
     ws: &mut Workspace,
-    queries: &[f32],
+    chunk: &[f32],
     first: usize,
     b0: usize,
 ) {
     let stride = ws.stride;
-    // SAFETY: the callers keep first + F within the call's frames, which
-    // `Workspace::fits` checked `queries` to hold, b0 + B within the blocks, and
+    if chunk.len() != F * (ws.dims + 1) {
+        return;
+    }
+    // SAFETY: `chunk` holds the F frames' queries (checked above), the callers keep
+    // first + F within the call's frames and b0 + B within the blocks, and
     // `local_cost_tile` made the tile frames x stride long.
     unsafe {
-        let sums = local_costs::<F, 0, B>(&ws.reference, &ws.norms, ws.dims, queries, first, b0);
+        let sums = local_costs::<F, 0, B, true>(&ws.reference, &ws.norms, ws.dims, chunk, 0, b0);
         for (b, sums) in sums.iter().enumerate() {
             for (f, &sum) in sums.iter().enumerate() {
                 let at = (first + f) * stride + (b0 + b) * W;
@@ -142,14 +166,15 @@ fn tile_block<const F: usize, const B: usize>(
 /// The local costs of `F` session frames from `first` (given by `queries`, as
 /// `write_queries` makes them) against `B` blocks of reference frames from block
 /// `b0`: the scalar kernel's `squared_distances`, lane by lane. `D` is the
-/// dimension count if fixed at compile time, 0 otherwise.
+/// dimension count if fixed at compile time, 0 otherwise. With `DIM_MAJOR` the
+/// queries are F frames' values dimension by dimension (`first` is then 0).
 ///
 /// # Safety
 /// `queries` holds (dims + 1) values for each of the frames `first..first + F`,
 /// and the blocks `b0..b0 + B` are within the workspace's `reference` and `norms`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
+unsafe fn local_costs<const F: usize, const D: usize, const B: usize, const DIM_MAJOR: bool>(
     reference: &[f32],
     norms: &[f32],
     dims: usize,
@@ -162,7 +187,12 @@ unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
     // broadcasts are hoisted (fixed dimensions) or loaded once per dimension.
     unsafe {
         let query = |f: usize, k: usize| {
-            _mm512_set1_ps(*queries.get_unchecked((first + f) * (dims + 1) + k))
+            let at = if DIM_MAJOR {
+                k * F + f
+            } else {
+                (first + f) * (dims + 1) + k
+            };
+            _mm512_set1_ps(*queries.get_unchecked(at))
         };
         let ref_at = |b: usize, k: usize| {
             _mm512_loadu_ps(
@@ -210,8 +240,8 @@ struct Cells {
 
 /// The columns of `F` session frames (1 or 2), the call's frames `first..`. With
 /// `D` = 0 their local costs are in the tile; otherwise `D` is the dimension count
-/// and they are computed here, one block ahead of the recurrence that waits for
-/// them.
+/// and they are computed here, block by block (computing them a block ahead, or
+/// into the tile, measured slower at D = 3).
 #[target_feature(enable = "avx512f")]
 #[inline(never)]
 fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
@@ -232,6 +262,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         prev2,
         last,
         last2,
+        ..
     } = ws;
     let (m, dims, stride) = (*m, *dims, *stride);
     let frames_given = queries.len() >= (first + F) * (dims + 1);
@@ -246,12 +277,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     }
     // SAFETY: checked just above (the queries for the frames, the blocks within
     // the workspace).
-    let fused =
-        |b: usize| unsafe { local_costs::<F, D, 1>(reference, norms, dims, queries, 0, b)[0] };
-    let mut next_locals = if D == 0 {
-        [_mm512_setzero_ps(); F]
-    } else {
-        fused(0)
+    let fused = |b: usize| unsafe {
+        local_costs::<F, D, 1, false>(reference, norms, dims, queries, 0, b)[0]
     };
     // Whole blocks up to the last reference frame; lanes past it are never read.
     let blocks = m.div_ceil(W);
@@ -291,11 +318,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     _mm512_loadu_ps(tile.as_ptr().add((first + f) * stride + j0))
                 })
             } else {
-                let locals = next_locals;
-                if b + 1 < blocks {
-                    next_locals = fused(b + 1);
-                }
-                locals
+                fused(b)
             };
             // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, 2 x local cost
             // of column i0 - 1 at x.

@@ -187,6 +187,10 @@ struct Workspace {
     /// of `stride` per session frame of a sweep).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     tile: Vec<f32>,
+    /// The queries of the frames whose costs go into the tile together, as the path
+    /// that fills the tile arranges them.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    chunk_queries: Vec<f32>,
 }
 
 struct ColumnState {
@@ -269,6 +273,7 @@ impl Workspace {
             last: ColumnState::new(len),
             last2: ColumnState::new(len),
             tile: Vec::new(),
+            chunk_queries: Vec::new(),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
