@@ -62,7 +62,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let Workspace {
         m,
         dims,
-        stride: _,
         reference,
         norms,
         prev,
@@ -100,8 +99,10 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             0xff
         };
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long and the reference dims x stride, so x0 - 2 >= 0,
-        // x0 + W <= PAD + stride and k * stride + j0 + W <= dims * stride.
+        // array PAD + stride long, the norms stride long and the reference
+        // dims x stride, so x0 - 2 >= 0, x0 + W <= PAD + stride, j0 + W <= stride and,
+        // W dividing the reference's blocks, `Workspace::offset(dims, j0, k)` + W
+        // <= dims x stride.
         unsafe {
             let ref_at =
                 |k: usize| _mm256_loadu_ps(reference.as_ptr().add(Workspace::offset(dims, j0, k)));

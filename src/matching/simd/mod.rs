@@ -2,13 +2,16 @@
 //!
 //! Every cell of a column depends only on the two previous columns, so a column is
 //! vectorised over the reference index j: lane t of a vector is reference frame
-//! j0 + t. Local costs and recurrence are fused into one sweep over the reference.
-//! Each path reproduces [`super::kernel`] to the bit: the local cost starts from the
-//! same `|r|^2 + |s|^2` and adds `r_k (-2 s_k)` for k = 0..D in order with fused
-//! multiply-adds (fused on every path, so rounded once each, as the scalar
-//! `mul_add`), and the costs stored are the same sums; the three-way choice between diag, long session and long reference
-//! uses the same strict `<` on the same divisions, decided either by dividing or by
-//! the division-free test of the `decide` module where that test provably agrees.
+//! j0 + t. Local costs and recurrence are fused into one sweep over the reference,
+//! except on the AVX-512 path with many dimensions, which computes a group's local
+//! costs first as a small matrix product. Each path reproduces [`super::kernel`] to
+//! the bit: the local cost starts from the same `|r|^2 + |s|^2` and adds
+//! `r_k (-2 s_k)` for k = 0..D in order with fused multiply-adds (fused on every
+//! path, so rounded once each, as the scalar `mul_add`), and the costs stored are
+//! the same sums; the three-way choice between diag, long session and long
+//! reference uses the same strict `<` on the same divisions, decided either by
+//! dividing or by the division-free test of the `decide` module where that test
+//! provably agrees.
 //!
 //! Working state differs from the scalar kernel's columns only in representation,
 //! never in value: local costs are kept doubled (`2 d` is exact and is what the
@@ -225,14 +228,14 @@ impl ColumnState {
 const MAX_LANES: usize = 16;
 
 impl Workspace {
-    /// Whether a sweep of `group` session frames (`frames` holding their features,
-    /// `ends` one entry each) fits this workspace: the bounds every path's unchecked
-    /// loads rely on. `fixed_dims` is the dimensions a path instance was made for,
-    /// 0 for any.
-    fn fits(&self, frames: &[f32], ends: &[(f32, f32)], group: usize, fixed_dims: usize) -> bool {
+    /// Whether a sweep of `group` session frames (`queries` holding what
+    /// [`write_queries`] makes of them, `ends` one entry each) fits this workspace:
+    /// the bounds every path's unchecked loads rely on. `fixed_dims` is the
+    /// dimensions a path instance was made for, 0 for any.
+    fn fits(&self, queries: &[f32], ends: &[(f32, f32)], group: usize, fixed_dims: usize) -> bool {
         self.dims > 0
             && self.m > 0
-            && frames.len() == group * (self.dims + 1)
+            && queries.len() == group * (self.dims + 1)
             && ends.len() == group
             && (fixed_dims == 0 || fixed_dims == self.dims)
     }
@@ -244,7 +247,9 @@ impl Workspace {
     }
 
     /// [`Workspace::offset`] of the first frame of block `block` of `MAX_LANES`
-    /// frames, without the division the compiler cannot drop.
+    /// frames, written without the division and remainder, which the compiler
+    /// cannot remove from `offset(dims, block * MAX_LANES, k)` (the product might
+    /// wrap).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     fn block_offset(dims: usize, block: usize, k: usize) -> usize {
         (block * dims + k) * MAX_LANES

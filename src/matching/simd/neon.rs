@@ -42,8 +42,10 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
         let j0 = b * W;
         let x0 = j0 + PAD;
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long and the reference dims x stride, so x0 - 2 >= 0,
-        // x0 + W <= PAD + stride and k * stride + j0 + W <= dims * stride.
+        // array PAD + stride long, the norms stride long and the reference
+        // dims x stride, so x0 - 2 >= 0, x0 + W <= PAD + stride, j0 + W <= stride and,
+        // W dividing the reference's blocks, `Workspace::offset(dims, j0, k)` + W
+        // <= dims x stride.
         unsafe {
             // The scalar kernel's `squared_distances`: |r|^2 + |s|^2, one fused
             // multiply-add of r_k (-2 s_k) per dimension, then max(0, x) (NaN kept).
