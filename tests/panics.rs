@@ -72,7 +72,8 @@ fn a_panic_on_the_ui_thread_restores_the_terminal_and_keeps_the_reports() {
         assert!(modes.contains(&mode), "{mode} not restored: {modes:?}");
     }
 
-    // The reports written before the panic are whole, and nothing half-written is left.
+    // The reports written before the panic are whole, and nothing half-written is
+    // left under a report's name.
     let reports = dir.join("reports/fuji_musume");
     let mut whole = 0;
     for entry in std::fs::read_dir(&reports).unwrap() {
@@ -91,6 +92,9 @@ fn a_panic_on_the_ui_thread_restores_the_terminal_and_keeps_the_reports() {
                 whole += 1;
             }
             Some("csv") => {}
+            // A report being written when the process died stays a temporary
+            // file under furi's own name, never a report.
+            Some("tmp") if name.starts_with(".furi-") => {}
             _ => panic!("{name} left in the reports folder"),
         }
     }
