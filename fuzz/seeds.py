@@ -19,7 +19,7 @@ def put(target, name, data):
     if isinstance(data, str):
         data = data.encode()
     # Byte 0 of every reader target is its option flags.
-    if target not in ("config", "prepare"):
+    if target not in ("config", "prepare", "kernel"):
         data = b"\x00" + data
     with open(os.path.join(d, name), "wb") as f:
         f.write(data)
@@ -111,3 +111,21 @@ configs = {
 }
 for name, text in configs.items():
     put("config", name, text)
+
+# The kernel: dims - 1, frames - 1 of the reference, then little-endian f32 values
+# (the reference, then the session): smooth random walks of a few shapes.
+def walk(frames, dims, seed):
+    state = seed
+    pos = [0.0] * dims
+    out = []
+    for _ in range(frames):
+        for k in range(dims):
+            state = (state * 6364136223846793005 + 1442695040888963407) % (1 << 64)
+            pos[k] += ((state >> 40) / float(1 << 24)) - 0.5
+            out.append(pos[k])
+    return out
+
+
+for dims, m, n in [(1, 5, 20), (3, 17, 50), (4, 16, 41), (7, 33, 70), (30, 20, 45), (40, 9, 30)]:
+    values = walk(m, dims, 1) + walk(n, dims, 2)
+    put("kernel", f"walk_d{dims}_m{m}_n{n}", bytes([dims - 1, m - 1]) + struct.pack(f"<{len(values)}f", *values))
