@@ -33,8 +33,12 @@ fuzz_target!(|data: &[u8]| {
         let other = simd::subsequence_with(path, &reference, session);
         assert_eq!(scalar.len(), other.len(), "{path}");
         for (i, (a, b)) in scalar.iter().zip(&other).enumerate() {
-            let same_cost = a.cost.to_bits() == b.cost.to_bits() || (a.cost.is_nan() && b.cost.is_nan());
-            assert!(same_cost && a.start == b.start, "{path}, frame {i}: {a:?} against {b:?}");
+            let same_cost =
+                a.cost.to_bits() == b.cost.to_bits() || (a.cost.is_nan() && b.cost.is_nan());
+            assert!(
+                same_cost && a.start == b.start,
+                "{path}, frame {i}: {a:?} against {b:?}"
+            );
         }
     }
 });
