@@ -224,8 +224,11 @@ unsafe fn local_costs<const F: usize, const D: usize, const B: usize, const DIM_
         }
         // max(0, x) is the scalar `clamp_cancellation`: 0 where 0 > x, else x (NaN
         // kept).
-        for sum in sums.iter_mut().flatten() {
-            *sum = _mm512_max_ps(_mm512_setzero_ps(), *sum);
+        // (Nested loops: through `flatten` the compiler kept the sums in memory.)
+        for sums in sums.iter_mut() {
+            for sum in sums.iter_mut() {
+                *sum = _mm512_max_ps(_mm512_setzero_ps(), *sum);
+            }
         }
         sums
     }
