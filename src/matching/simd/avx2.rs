@@ -199,7 +199,11 @@ fn local_costs<const F: usize, const D: usize>(
     // dimensions) or read straight from memory by the multiply-adds.
     let query =
         |f: usize, k: usize| _mm256_set1_ps(unsafe { *queries.get_unchecked(f * (dims + 1) + k) });
-    let mut sums: [__m256; F] = std::array::from_fn(|f| _mm256_add_ps(norms, query(f, 0)));
+    // Plain loops rather than `array::from_fn` and `map`, as on the AVX-512 path.
+    let mut sums = [_mm256_setzero_ps(); F];
+    for (f, sum) in sums.iter_mut().enumerate() {
+        *sum = _mm256_add_ps(norms, query(f, 0));
+    }
     for k in 0..dims {
         let r = ref_at(k);
         for (f, sum) in sums.iter_mut().enumerate() {
@@ -207,7 +211,10 @@ fn local_costs<const F: usize, const D: usize>(
         }
     }
     // max(0, x) is the scalar `clamp_cancellation`: 0 where 0 > x, else x (NaN kept).
-    sums.map(|sum| _mm256_max_ps(_mm256_setzero_ps(), sum))
+    for sum in sums.iter_mut() {
+        *sum = _mm256_max_ps(_mm256_setzero_ps(), *sum);
+    }
+    sums
 }
 
 /// `cur` moved up `BYTES / 4` lanes, the lanes below 0 taken from `before`.
