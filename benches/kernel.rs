@@ -4,10 +4,11 @@
 //!
 //! `cargo bench --bench kernel`; throughput is reported in elements = cells (M x N).
 //!
-//! Growth is measured on two sessions: the plain random walk, which drifts ever
-//! further from the reference as N grows (the normalised costs of neighbouring
-//! paths then differ in ever fewer bits, so more comparisons need the divisions),
-//! and a walk reflected into the reference's range, as a dancer stays in the room.
+//! Each path, and growth, is measured on two kinds of series: the plain random walk,
+//! which drifts ever further from the reference as N grows (the normalised costs of
+//! neighbouring paths then differ in ever fewer bits, so more comparisons need the
+//! divisions), and a walk reflected into the reference's range, as a dancer stays
+//! in the room.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -50,11 +51,19 @@ fn walk(frames: usize, dims: usize, seed: u64, bound: f32) -> Vec<f32> {
 }
 
 fn paths(c: &mut Criterion) {
-    for dims in [3, 30] {
-        let reference = random_walk(M, dims, 1);
-        let session = random_walk(N, dims, 2);
+    // The plain walk (`kernel/d3`, `kernel/d30`) and the bounded one
+    // (`kernel/d3_bounded`, ...), whose values stay in range as the matcher's
+    // features (unit vectors and rates) do.
+    for (dims, suffix, bound) in [
+        (3, "", f32::INFINITY),
+        (30, "", f32::INFINITY),
+        (3, "_bounded", 10.0),
+        (30, "_bounded", 10.0),
+    ] {
+        let reference = walk(M, dims, 1, bound);
+        let session = walk(N, dims, 2, bound);
         let reference = Reference::new(Series::new(&reference, dims));
-        let mut group = c.benchmark_group(format!("kernel/d{dims}"));
+        let mut group = c.benchmark_group(format!("kernel/d{dims}{suffix}"));
         group.throughput(Throughput::Elements((M * N) as u64));
         group.sample_size(10);
         group.warm_up_time(Duration::from_millis(500));
