@@ -197,8 +197,8 @@ fn local_costs<const F: usize, const D: usize>(
     // SAFETY: `Workspace::fits` checked that `queries` holds F x (dims + 1) values.
     // Unchecked, so that the broadcasts are hoisted out of the sweep's loop (fixed
     // dimensions) or read straight from memory by the multiply-adds.
-    let query =
-        |f: usize, k: usize| _mm256_set1_ps(unsafe { *queries.get_unchecked(f * (dims + 1) + k) });
+    // (`write_queries` puts value k of frame f at k * F + f.)
+    let query = |f: usize, k: usize| _mm256_set1_ps(unsafe { *queries.get_unchecked(k * F + f) });
     // Plain loops rather than `array::from_fn` and `map`, as on the AVX-512 path.
     let mut sums = [_mm256_setzero_ps(); F];
     for (f, sum) in sums.iter_mut().enumerate() {

@@ -52,11 +52,17 @@ const PASS: usize = 2;
 #[target_feature(enable = "avx512f")]
 pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], fast: bool) {
     let frames = ends.len();
-    if !ws.fits(queries, ends, frames, 0) || !(frames == 1 || frames.is_multiple_of(PASS)) {
+    let fused = ws.dims <= FUSED_DIMS;
+    let shape = if fused {
+        frames <= PASS
+    } else {
+        frames == TILE_FRAMES || frames == 1
+    };
+    if !ws.fits(queries, ends, frames, 0) || !shape {
         return;
     }
     // Instances for the common dimensions keep the frames' values in registers.
-    if ws.dims <= FUSED_DIMS && frames <= PASS {
+    if fused {
         return match (frames, ws.dims, fast) {
             (1, 1, true) => sweep_n::<1, 1, true>(ws, queries, 0, ends),
             (1, 2, true) => sweep_n::<1, 2, true>(ws, queries, 0, ends),
@@ -88,112 +94,83 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     }
 }
 
-/// The local costs of the session frames given by `queries` against every reference
-/// frame, into `ws.tile` (frame f's at `f * stride`): the scalar kernel's
-/// `squared_distances`, lane by lane, [`TILE_FRAMES`] frames at a time.
+/// The local costs of the session frames given by `queries` (all the call's
+/// frames, [`TILE_FRAMES`] or one) against every reference frame, into `ws.tile`
+/// (frame f's at `f * stride`): the scalar kernel's `squared_distances`, lane by
+/// lane.
 #[target_feature(enable = "avx512f")]
 fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
-    let (dims, stride) = (ws.dims, ws.stride);
-    if ws.tile.len() < frames * stride {
-        ws.tile.resize(frames * stride, 0.0);
+    if ws.tile.len() < frames * ws.stride {
+        ws.tile.resize(frames * ws.stride, 0.0);
     }
-    let blocks = stride / W;
-    // Each chunk's queries dimension-major, so that one dimension's values for the
-    // chunk's frames are adjacent and addressed from one pointer.
-    let mut chunk_queries = std::mem::take(&mut ws.chunk_queries);
-    let mut first = 0;
-    while first < frames {
-        // A group's frames together, a lone remainder frame alone.
-        let count = if first + TILE_FRAMES <= frames {
-            TILE_FRAMES
-        } else {
-            1
-        };
-        chunk_queries.clear();
-        for k in 0..=dims {
-            for f in first..first + count {
-                chunk_queries.push(queries.get(f * (dims + 1) + k).copied().unwrap_or(0.0));
-            }
-        }
-        let mut b = 0;
-        while b < blocks {
-            let together = if count == TILE_FRAMES { 2 } else { 4 };
-            let together = if b + together <= blocks { together } else { 1 };
-            let q = &chunk_queries;
-            match (count, together) {
-                (TILE_FRAMES, 2) => tile_block::<TILE_FRAMES, 2>(ws, q, first, b),
-                (TILE_FRAMES, _) => tile_block::<TILE_FRAMES, 1>(ws, q, first, b),
-                (_, 4) => tile_block::<1, 4>(ws, q, first, b),
-                _ => tile_block::<1, 1>(ws, q, first, b),
-            }
-            b += together;
-        }
-        first += count;
+    if frames == TILE_FRAMES {
+        tile_rows::<TILE_FRAMES, 2>(ws, queries);
+    } else {
+        tile_rows::<1, 4>(ws, queries);
     }
-    ws.chunk_queries = chunk_queries;
-    debug_assert!(first == frames && dims > 0);
 }
 
-/// The local costs of the `F` session frames from `first` (their queries
-/// dimension-major in `chunk`) against `B` blocks of reference frames from block
-/// `b0`, into the tile.
+/// [`local_cost_tile`] for `F` frames, `B` blocks of reference frames at a time and
+/// single blocks for the rest.
+#[target_feature(enable = "avx512f")]
+fn tile_rows<const F: usize, const B: usize>(ws: &mut Workspace, queries: &[f32]) {
+    let blocks = ws.stride / W;
+    let mut b = 0;
+    while b + B <= blocks {
+        tile_block::<F, B>(ws, queries, b);
+        b += B;
+    }
+    while b < blocks {
+        tile_block::<F, 1>(ws, queries, b);
+        b += 1;
+    }
+}
+
+/// The local costs of the call's `F` session frames against `B` blocks of reference
+/// frames from block `b0`, into the tile.
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn tile_block<const F: usize, const B: usize>(
-    ws: &mut Workspace,
-    chunk: &[f32],
-    first: usize,
-    b0: usize,
-) {
+fn tile_block<const F: usize, const B: usize>(ws: &mut Workspace, queries: &[f32], b0: usize) {
     let stride = ws.stride;
-    if chunk.len() != F * (ws.dims + 1) {
+    if queries.len() != F * (ws.dims + 1) || ws.tile.len() < F * stride {
         return;
     }
-    // SAFETY: `chunk` holds the F frames' queries (checked above), the callers keep
-    // first + F within the call's frames and b0 + B within the blocks, and
-    // `local_cost_tile` made the tile frames x stride long.
+    // SAFETY: `queries` holds the F frames' queries and the tile F rows (checked
+    // above), and the callers keep b0 + B within the blocks.
     unsafe {
-        let sums = local_costs::<F, 0, B, true>(&ws.reference, &ws.norms, ws.dims, chunk, 0, b0);
+        let sums = local_costs::<F, 0, B>(&ws.reference, &ws.norms, ws.dims, queries, b0);
         for (b, sums) in sums.iter().enumerate() {
             for (f, &sum) in sums.iter().enumerate() {
-                let at = (first + f) * stride + (b0 + b) * W;
+                let at = f * stride + (b0 + b) * W;
                 _mm512_storeu_ps(ws.tile.as_mut_ptr().add(at), sum);
             }
         }
     }
 }
 
-/// The local costs of `F` session frames from `first` (given by `queries`, as
+/// The local costs of the call's `F` session frames (given by `queries`, as
 /// `write_queries` makes them) against `B` blocks of reference frames from block
 /// `b0`: the scalar kernel's `squared_distances`, lane by lane. `D` is the
-/// dimension count if fixed at compile time, 0 otherwise. With `DIM_MAJOR` the
-/// queries are F frames' values dimension by dimension (`first` is then 0).
+/// dimension count if fixed at compile time, 0 otherwise.
 ///
 /// # Safety
-/// `queries` holds (dims + 1) values for each of the frames `first..first + F`,
-/// and the blocks `b0..b0 + B` are within the workspace's `reference` and `norms`.
+/// `queries` holds F x (dims + 1) values, and the blocks `b0..b0 + B` are within the
+/// workspace's `reference` and `norms`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn local_costs<const F: usize, const D: usize, const B: usize, const DIM_MAJOR: bool>(
+unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
     reference: &[f32],
     norms: &[f32],
     dims: usize,
     queries: &[f32],
-    first: usize,
     b0: usize,
 ) -> [[__m512; F]; B] {
     let dims = if D == 0 { dims } else { D };
     // SAFETY (every access below): as the caller promises. Unchecked, so that the
     // broadcasts are hoisted (fixed dimensions) or loaded once per dimension.
     unsafe {
-        let query = |f: usize, k: usize| {
-            let at = if DIM_MAJOR {
-                k * F + f
-            } else {
-                (first + f) * (dims + 1) + k
-            };
-            _mm512_set1_ps(*queries.get_unchecked(at))
-        };
+        // (`write_queries` puts value k of frame f at k * F + f.)
+        let query = |f: usize, k: usize| _mm512_set1_ps(*queries.get_unchecked(k * F + f));
         let ref_at = |b: usize, k: usize| {
             _mm512_loadu_ps(
                 reference
@@ -268,21 +245,18 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         ..
     } = ws;
     let (m, dims, stride) = (*m, *dims, *stride);
-    let frames_given = queries.len() >= (first + F) * (dims + 1);
     // Fused: the call's only pass (first = 0).
     let locals_given = if D == 0 {
         tile.len() >= (first + F) * stride
     } else {
-        D == dims && first == 0 && frames_given
+        D == dims && first == 0 && queries.len() == F * (dims + 1)
     };
     if ends.len() != F || !locals_given {
         return;
     }
     // SAFETY: checked just above (the queries for the frames, the blocks within
     // the workspace).
-    let fused = |b: usize| unsafe {
-        local_costs::<F, D, 1, false>(reference, norms, dims, queries, 0, b)[0]
-    };
+    let fused = |b: usize| unsafe { local_costs::<F, D, 1>(reference, norms, dims, queries, b)[0] };
     // Whole blocks up to the last reference frame; lanes past it are never read.
     let blocks = m.div_ceil(W);
     let end_block = (m - 1) / W;

@@ -190,10 +190,6 @@ struct Workspace {
     /// of `stride` per session frame of a sweep).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     tile: Vec<f32>,
-    /// The queries of the frames whose costs go into the tile together, as the path
-    /// that fills the tile arranges them.
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    chunk_queries: Vec<f32>,
 }
 
 struct ColumnState {
@@ -278,7 +274,6 @@ impl Workspace {
             last: ColumnState::new(len),
             last2: ColumnState::new(len),
             tile: Vec::new(),
-            chunk_queries: Vec::new(),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
@@ -323,13 +318,15 @@ fn end_match(cost: f32, weight: f32, i: usize, m: usize) -> EndMatch {
     }
 }
 
-/// Session frames as the vector local costs read them, `dims + 1` values each: the
-/// frame's [`kernel::squared_norm`], then -2 x each value (exact), ready to broadcast.
+/// Session frames as the vector local costs read them, dimension-major: each frame's
+/// [`kernel::squared_norm`], then for each dimension k every frame's -2 x value k
+/// (exact). Value k of frame f of n is at `k * n + f` (the norm is k = 0), so one
+/// dimension's values for all the frames are adjacent, ready to broadcast.
 fn write_queries(frames: &[f32], dims: usize, out: &mut Vec<f32>) {
     out.clear();
-    for frame in frames.chunks_exact(dims) {
-        out.push(kernel::squared_norm(frame));
-        out.extend(frame.iter().map(|&s| -2.0 * s));
+    out.extend(frames.chunks_exact(dims).map(kernel::squared_norm));
+    for k in 0..dims {
+        out.extend(frames.chunks_exact(dims).map(|frame| -2.0 * frame[k]));
     }
 }
 
