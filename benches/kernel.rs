@@ -20,13 +20,9 @@ use furi::matching::{Reference, Series};
 const M: usize = 2_400;
 const N: usize = 21_600;
 
-/// A random walk of `frames` x `dims` from a splitmix64 stream: smooth like motion
-/// capture, so the recurrence's choices are not degenerate.
-fn random_walk(frames: usize, dims: usize, seed: u64) -> Vec<f32> {
-    walk(frames, dims, seed, f32::INFINITY)
-}
-
-/// A random walk reflected at +-`bound`.
+/// A random walk of `frames` x `dims` from a splitmix64 stream (smooth like motion
+/// capture, so the recurrence's choices are not degenerate), reflected at +-`bound`
+/// (an infinite bound: the plain walk).
 fn walk(frames: usize, dims: usize, seed: u64, bound: f32) -> Vec<f32> {
     let mut state = seed;
     let mut next = move || {
@@ -98,7 +94,7 @@ fn bench_match(
 fn growth(c: &mut Criterion) {
     let dims = 3;
     let path: KernelPath = simd::best_path();
-    let reference = random_walk(M, dims, 1);
+    let reference = walk(M, dims, 1, f32::INFINITY);
     let reference = Reference::new(Series::new(&reference, dims));
     for (name, bound) in [("walk", f32::INFINITY), ("bounded", 10.0)] {
         let mut group = c.benchmark_group(format!("kernel/growth_d3_{path}_{name}"));

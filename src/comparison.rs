@@ -131,8 +131,9 @@ fn teacher_frames(path: &FramePath, pick: Pick) -> Option<Vec<f64>> {
     Some(at)
 }
 
-/// Trace values are kept to 1/TRACE_STEPS_PER_DEG degree (0.01°), far below what markers resolve: printed with all
-/// of an f32's digits, the traces would be most of a report's size.
+/// Trace values are kept to 1/TRACE_STEPS_PER_DEG degree (0.01°), far below what
+/// markers resolve: printed with all of an f32's digits, the traces would be most of
+/// a report's size.
 const TRACE_STEPS_PER_DEG: f32 = 100.0;
 
 fn to_trace_step(deg: f32) -> f32 {

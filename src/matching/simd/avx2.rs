@@ -107,7 +107,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let ref_at =
                 |k: usize| _mm256_loadu_ps(reference.as_ptr().add(Workspace::offset(dims, j0, k)));
             // The group's local costs, dimension by dimension for both columns at once
-            // (interleaving the two chains of dependent additions hides their latency).
+            // (interleaving the two chains of dependent multiply-adds hides their latency).
             let norms_at = _mm256_loadu_ps(norms.as_ptr().add(j0));
             let locals = local_costs::<F, D>(ref_at, norms_at, queries, dims);
             let load = |v: &Vec<f32>, back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
