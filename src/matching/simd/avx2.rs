@@ -5,9 +5,8 @@
 
 use std::arch::x86_64::*;
 
-use super::Workspace;
 use super::decide::UNDECIDED_UP_TO;
-use crate::matching::kernel::PAD;
+use super::{FRONT, Workspace};
 
 const W: usize = 8;
 
@@ -92,15 +91,15 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
 
     for b in 0..blocks {
         let j0 = b * W;
-        let x0 = j0 + PAD;
+        let x0 = j0 + FRONT;
         let care: i32 = if b + 1 == blocks {
             0xff >> lanes_past_end
         } else {
             0xff
         };
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long, the norms stride long and the reference
-        // dims x stride, so x0 - 2 >= 0, x0 + W <= PAD + stride, j0 + W <= stride and,
+        // array FRONT + stride long, the norms stride long and the reference
+        // dims x stride, so x0 - 2 >= 0, x0 + W <= FRONT + stride, j0 + W <= stride and,
         // W dividing the reference's blocks, `Workspace::offset(dims, j0, k)` + W
         // <= dims x stride.
         unsafe {
@@ -110,7 +109,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             // (interleaving the two chains of dependent multiply-adds hides their latency).
             let norms_at = _mm256_loadu_ps(norms.as_ptr().add(j0));
             let locals = local_costs::<F, D>(ref_at, norms_at, queries, dims);
-            let load = |v: &Vec<f32>, back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
+            let load = |v: &[f32], back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
             // Predecessor cells carry weight + 3 (`ColumnState::onward`).
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
@@ -168,7 +167,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             }
             before = cells;
             twice_before = twices;
-            let store = |v: &mut Vec<f32>, x: __m256| _mm256_storeu_ps(v.as_mut_ptr().add(x0), x);
+            let store = |v: &mut [f32], x: __m256| _mm256_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
             store(&mut last.onward, c_last.weight);

@@ -11,9 +11,8 @@
 
 use std::arch::x86_64::*;
 
-use super::Workspace;
 use super::decide::UNDECIDED_UP_TO;
-use crate::matching::kernel::PAD;
+use super::{FRONT, Workspace};
 
 const W: usize = super::MAX_LANES;
 
@@ -100,9 +99,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
 /// lane.
 #[target_feature(enable = "avx512f")]
 fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
-    if ws.tile.len() < frames * ws.stride {
-        ws.tile.resize(frames * ws.stride, 0.0);
-    }
+    ws.tile.grow_to(frames * ws.stride);
     if frames == TILE_FRAMES {
         tile_rows::<TILE_FRAMES, 2>(ws, queries);
     } else {
@@ -280,14 +277,14 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
 
     for b in 0..blocks {
         let j0 = b * W;
-        let x0 = j0 + PAD;
+        let x0 = j0 + FRONT;
         let care: __mmask16 = if b + 1 == blocks {
             u16::MAX >> lanes_past_end
         } else {
             u16::MAX
         };
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long, so x0 - 2 >= 0 and x0 + W <= PAD + stride, and
+        // array FRONT + stride long, so x0 - 2 >= 0 and x0 + W <= FRONT + stride, and
         // with D = 0 the tile holds (first + F) x stride values (checked above).
         unsafe {
             let locals: [__m512; F] = if D == 0 {
@@ -299,7 +296,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             };
             // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, 2 x local cost
             // of column i0 - 1 at x.
-            let load = |v: &Vec<f32>, back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
+            let load = |v: &[f32], back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
             // Predecessor cells carry weight + 3 (`ColumnState::onward`).
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
@@ -364,7 +361,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             }
             before = cells;
             twice_before = twices;
-            let store = |v: &mut Vec<f32>, x: __m512| _mm512_storeu_ps(v.as_mut_ptr().add(x0), x);
+            let store = |v: &mut [f32], x: __m512| _mm512_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
             store(&mut last.onward, c_last.weight);

@@ -23,7 +23,7 @@
 
 use std::sync::OnceLock;
 
-use super::kernel::{self, EndMatch, PAD, Reference, Series};
+use super::kernel::{self, EndMatch, Reference, Series};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
@@ -176,11 +176,11 @@ struct Workspace {
     /// Block-major: the values of every dimension for 16 reference frames, then
     /// the next 16 (see [`Workspace::offset`]), zero past the reference's end,
     /// so that a block's local costs read one contiguous run of memory.
-    reference: Vec<f32>,
+    reference: Lines,
     /// `norms[j]`, the reference frames' squared norms, zero past the end.
-    norms: Vec<f32>,
-    /// The two columns before the next session frame: index `j + PAD` is reference
-    /// frame j, as in the scalar columns. `twice` is 2 x the local cost.
+    norms: Lines,
+    /// The two columns before the next session frame: index `j + FRONT` is
+    /// reference frame j. `twice` is 2 x the local cost.
     prev: ColumnState,
     prev2: ColumnState,
     /// Where a sweep writes its last two columns.
@@ -189,34 +189,86 @@ struct Workspace {
     /// Local costs computed ahead of the recurrence by the paths that do (one row
     /// of `stride` per session frame of a sweep).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    tile: Vec<f32>,
+    tile: Lines,
 }
 
 struct ColumnState {
-    cost: Vec<f32>,
+    cost: Lines,
     /// The cell's path weight + 3, what a successor's candidate weight is made of
     /// (diag: onward - 1; long session, long reference: onward).
-    onward: Vec<f32>,
-    twice: Vec<f32>,
+    onward: Lines,
+    twice: Lines,
 }
 
 impl ColumnState {
     fn new(len: usize) -> Self {
         ColumnState {
-            cost: vec![f32::INFINITY; len],
-            onward: vec![3.0; len],
-            twice: vec![f32::INFINITY; len],
+            cost: Lines::filled(len, f32::INFINITY),
+            onward: Lines::filled(len, 3.0),
+            twice: Lines::filled(len, f32::INFINITY),
         }
     }
 
-    /// The padding entries of a column seen from the next one: index 1 (reference
-    /// frame -1) is a free start at the next session frame, weight 0; index 0 is
-    /// never reachable (its weight only has to stay positive once 3 is added).
+    /// The padding entries of a column seen from the next one: reference frame -1
+    /// is a free start at the next session frame, weight 0; frame -2 is never
+    /// reachable (its weight only has to stay positive once 3 is added).
     fn set_free_start(&mut self) {
-        self.cost[0] = f32::INFINITY;
-        self.cost[1] = 0.0;
-        self.onward[0] = 3.0;
-        self.onward[1] = 3.0;
+        let (minus_two, minus_one) = (FRONT - 2, FRONT - 1);
+        self.cost[minus_two] = f32::INFINITY;
+        self.cost[minus_one] = 0.0;
+        self.onward[minus_two] = 3.0;
+        self.onward[minus_one] = 3.0;
+    }
+}
+
+/// Entries in front of reference frame 0 in the vector columns: index `j + FRONT`
+/// is reference frame j, `FRONT - 1` the virtual frame -1 (a free start) and
+/// `FRONT - 2` frame -2 (never reachable), as the scalar columns' padding. A whole
+/// line of them, so that every block of cells a sweep stores starts a cache line:
+/// a store that splits two lines costs about twice as much.
+const FRONT: usize = MAX_LANES;
+
+/// One cache line of floats.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Line([f32; MAX_LANES]);
+
+/// A float array that starts on a cache line, as whole lines: vector loads and
+/// stores at multiples of [`MAX_LANES`] never split two lines.
+struct Lines(Vec<Line>);
+
+impl Lines {
+    /// At least `len` floats, all `value`.
+    fn filled(len: usize, value: f32) -> Self {
+        Lines(vec![Line([value; MAX_LANES]); len.div_ceil(MAX_LANES)])
+    }
+
+    /// Grows to at least `len` floats, new ones 0.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    fn grow_to(&mut self, len: usize) {
+        let lines = len.div_ceil(MAX_LANES);
+        if self.0.len() < lines {
+            self.0.resize(lines, Line([0.0; MAX_LANES]));
+        }
+    }
+}
+
+impl std::ops::Deref for Lines {
+    type Target = [f32];
+
+    fn deref(&self) -> &[f32] {
+        // SAFETY: a `Line` is MAX_LANES floats with no padding (repr(C), 64 bytes),
+        // so the vector's lines are one run of floats.
+        unsafe { std::slice::from_raw_parts(self.0.as_ptr().cast(), self.0.len() * MAX_LANES) }
+    }
+}
+
+impl std::ops::DerefMut for Lines {
+    fn deref_mut(&mut self) -> &mut [f32] {
+        // SAFETY: as in `deref`.
+        unsafe {
+            std::slice::from_raw_parts_mut(self.0.as_mut_ptr().cast(), self.0.len() * MAX_LANES)
+        }
     }
 }
 
@@ -254,15 +306,15 @@ impl Workspace {
     fn new(reference: &Reference) -> Self {
         let (m, dims) = (reference.frames, reference.dims);
         let stride = m.div_ceil(MAX_LANES) * MAX_LANES;
-        let mut padded = vec![0.0; dims * stride];
+        let mut padded = Lines::filled(dims * stride, 0.0);
         for (k, values) in reference.by_dim.chunks_exact(m).enumerate() {
             for (j, &v) in values.iter().enumerate() {
                 padded[Self::offset(dims, j, k)] = v;
             }
         }
-        let mut norms = vec![0.0; stride];
+        let mut norms = Lines::filled(stride, 0.0);
         norms[..m].copy_from_slice(&reference.norms);
-        let len = PAD + stride;
+        let len = FRONT + stride;
         let mut ws = Workspace {
             m,
             dims,
@@ -273,22 +325,23 @@ impl Workspace {
             prev2: ColumnState::new(len),
             last: ColumnState::new(len),
             last2: ColumnState::new(len),
-            tile: Vec::new(),
+            tile: Lines::filled(0, 0.0),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
         ws.prev.set_free_start();
-        // (Weight + 3 at index x: x - 1 + 3 for column -1, x - 2 + 3 for column -2.)
-        for (x, (w, w2)) in ws
+        // (Weight + 3 at reference frame j >= -1: j + 1 + 3 for column -1, j + 3 for
+        // column -2; frame -2 keeps 3.)
+        for (j, (w, w2)) in ws
             .prev
             .onward
             .iter_mut()
-            .zip(&mut ws.prev2.onward)
+            .zip(ws.prev2.onward.iter_mut())
+            .skip(FRONT - 1)
             .enumerate()
-            .skip(1)
         {
-            *w = (x + 2) as f32;
-            *w2 = (x + 1) as f32;
+            *w = (j + 3) as f32;
+            *w2 = (j + 2) as f32;
         }
         ws
     }

@@ -5,8 +5,7 @@
 
 use std::arch::aarch64::*;
 
-use super::Workspace;
-use crate::matching::kernel::PAD;
+use super::{FRONT, Workspace};
 
 const W: usize = 4;
 
@@ -40,10 +39,10 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     let mut twice_before = vdupq_n_f32(f32::INFINITY);
     for b in 0..blocks {
         let j0 = b * W;
-        let x0 = j0 + PAD;
+        let x0 = j0 + FRONT;
         // SAFETY (every load and store below): `Workspace::new` made each column
-        // array PAD + stride long, the norms stride long and the reference
-        // dims x stride, so x0 - 2 >= 0, x0 + W <= PAD + stride, j0 + W <= stride and,
+        // array FRONT + stride long, the norms stride long and the reference
+        // dims x stride, so x0 - 2 >= 0, x0 + W <= FRONT + stride, j0 + W <= stride and,
         // W dividing the reference's blocks, `Workspace::offset(dims, j0, k)` + W
         // <= dims x stride.
         unsafe {
@@ -59,7 +58,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
             let twice = vmulq_f32(two, d);
             let twice_left = vextq_f32::<3>(twice_before, twice);
             twice_before = twice;
-            let load = |v: &Vec<f32>, back: usize| vld1q_f32(v.as_ptr().add(x0 - back));
+            let load = |v: &[f32], back: usize| vld1q_f32(v.as_ptr().add(x0 - back));
             // Predecessor weights are stored + 3 (`ColumnState::onward`).
             let diag = vaddq_f32(load(&prev.cost, 1), twice);
             let diag_weight = vsubq_f32(load(&prev.onward, 1), one);
