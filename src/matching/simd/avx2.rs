@@ -87,7 +87,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         weight: three,
     };
     let mut before = [pad_block; F];
-    let mut twice_before = [inf; F];
+    let mut locals_before = [inf; F];
 
     for b in 0..blocks {
         let j0 = b * W;
@@ -123,9 +123,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                 cost: load(&prev2.cost, 1),
                 weight: load(&prev2.onward, 1),
             };
-            let mut twice_up = load(&prev.twice, 0);
+            let mut local_up = load(&prev.local, 0);
             let mut cells = [pad_block; F];
-            let mut twices = [inf; F];
             macro_rules! column {
                 ($f:expr) => {{
                     let f: usize = $f;
@@ -133,22 +132,23 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                         up2_left = up_left;
                         up_left = shift::<1>(cells[f - 1], before[f - 1]);
                         up_left2 = shift::<2>(cells[f - 1], before[f - 1]);
-                        twice_up = twices[f - 1];
+                        local_up = locals[f - 1];
                     }
                     let d = locals[f];
-                    let twice = _mm256_mul_ps(two, d);
-                    twices[f] = twice;
-                    let twice_left = shift_one(twice, twice_before[f]);
+                    let local_left = shift_one(d, locals_before[f]);
+                    // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
+                    // exact).
+                    let plus_twice = |c: __m256, d: __m256| _mm256_fmadd_ps(two, d, c);
                     let diag = Cells {
-                        cost: _mm256_add_ps(up_left.cost, twice),
+                        cost: plus_twice(up_left.cost, d),
                         weight: _mm256_sub_ps(up_left.weight, one),
                     };
                     let long_session = Cells {
-                        cost: _mm256_add_ps(_mm256_add_ps(up2_left.cost, twice_up), d),
+                        cost: _mm256_add_ps(plus_twice(up2_left.cost, local_up), d),
                         weight: up2_left.weight,
                     };
                     let long_reference = Cells {
-                        cost: _mm256_add_ps(_mm256_add_ps(up_left2.cost, twice_left), d),
+                        cost: _mm256_add_ps(plus_twice(up_left2.cost, local_left), d),
                         weight: up_left2.weight,
                     };
                     let best = choose::<FAST>(diag, long_session, long_reference, care);
@@ -166,12 +166,12 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                 column!(1);
             }
             before = cells;
-            twice_before = twices;
+            locals_before = locals;
             let store = |v: &mut [f32], x: __m256| _mm256_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
             store(&mut last.onward, c_last.weight);
-            store(&mut last.twice, twices[F - 1]);
+            store(&mut last.local, locals[F - 1]);
             if F > 1 {
                 store(&mut last2.cost, c_last2.cost);
                 store(&mut last2.onward, c_last2.weight);

@@ -272,8 +272,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         weight: three,
     };
     let mut before = [pad_block; F];
-    // 2 x local cost of the block before, for each column (padding is infinite).
-    let mut twice_before = [inf; F];
+    // The local costs of the block before, for each column (padding is infinite).
+    let mut locals_before = [inf; F];
 
     for b in 0..blocks {
         let j0 = b * W;
@@ -294,7 +294,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             } else {
                 fused(b)
             };
-            // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, 2 x local cost
+            // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, local cost
             // of column i0 - 1 at x.
             let load = |v: &[f32], back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
             // Predecessor cells carry weight + 3 (`ColumnState::onward`).
@@ -310,9 +310,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                 cost: load(&prev2.cost, 1),
                 weight: load(&prev2.onward, 1),
             };
-            let mut twice_up = load(&prev.twice, 0);
+            let mut local_up = load(&prev.local, 0);
             let mut cells = [pad_block; F];
-            let mut twices = [inf; F];
             // One column of the group; a macro so that `f` is a constant and the
             // arrays above stay in registers.
             macro_rules! column {
@@ -323,26 +322,27 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                         up2_left = up_left;
                         up_left = shift(cells[f - 1], before[f - 1], 1);
                         up_left2 = shift(cells[f - 1], before[f - 1], 2);
-                        twice_up = twices[f - 1];
+                        local_up = locals[f - 1];
                     }
                     let d = locals[f];
-                    let twice = _mm512_mul_ps(two, d);
-                    twices[f] = twice;
-                    let twice_left = _mm512_castsi512_ps(_mm512_alignr_epi32::<15>(
-                        _mm512_castps_si512(twice),
-                        _mm512_castps_si512(twice_before[f]),
+                    let local_left = _mm512_castsi512_ps(_mm512_alignr_epi32::<15>(
+                        _mm512_castps_si512(d),
+                        _mm512_castps_si512(locals_before[f]),
                     ));
+                    // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
+                    // exact).
+                    let plus_twice = |c: __m512, d: __m512| _mm512_fmadd_ps(two, d, c);
                     // Candidate weights w + 2 (diag) and w + 3 (the others).
                     let diag = Cells {
-                        cost: _mm512_add_ps(up_left.cost, twice),
+                        cost: plus_twice(up_left.cost, d),
                         weight: _mm512_sub_ps(up_left.weight, one),
                     };
                     let long_session = Cells {
-                        cost: _mm512_add_ps(_mm512_add_ps(up2_left.cost, twice_up), d),
+                        cost: _mm512_add_ps(plus_twice(up2_left.cost, local_up), d),
                         weight: up2_left.weight,
                     };
                     let long_reference = Cells {
-                        cost: _mm512_add_ps(_mm512_add_ps(up_left2.cost, twice_left), d),
+                        cost: _mm512_add_ps(plus_twice(up_left2.cost, local_left), d),
                         weight: up_left2.weight,
                     };
                     let best = choose::<FAST>(diag, long_session, long_reference, care);
@@ -360,12 +360,12 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                 column!(1);
             }
             before = cells;
-            twice_before = twices;
+            locals_before = locals;
             let store = |v: &mut [f32], x: __m512| _mm512_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
             store(&mut last.onward, c_last.weight);
-            store(&mut last.twice, twices[F - 1]);
+            store(&mut last.local, locals[F - 1]);
             if F > 1 {
                 store(&mut last2.cost, c_last2.cost);
                 store(&mut last2.onward, c_last2.weight);
@@ -413,18 +413,23 @@ fn choose<const FAST: bool>(
     care: __mmask16,
 ) -> Cells {
     if FAST {
-        let (less, decided) = cross(long_session, diag);
+        let (less, diff) = cross(long_session, diag);
         let best = blend(less, diag, long_session);
-        let (less2, decided2) = cross(long_reference, best);
-        if decided & decided2 & care == care {
+        let (less2, diff2) = cross(long_reference, best);
+        // Both settled where the smaller difference, as unsigned, is beyond the
+        // bound (one test for the two).
+        let bound = _mm512_set1_epi32(UNDECIDED_UP_TO);
+        let undecided = |diff| _mm512_mask_cmple_epu32_mask(care, diff, bound);
+        if undecided(_mm512_min_epu32(diff, diff2)) == 0 {
             return blend(less2, best, long_reference);
         }
         // An infinite candidate is never less, which settles unreachable cells (two
         // infinite candidates, diff = 0); the rule already gives "not less" for an
         // infinite candidate against a finite one, so `less` needs no change.
-        let infinite =
-            |c: Cells| _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(c.cost, _mm512_set1_ps(f32::INFINITY));
-        if (decided | infinite(long_session)) & (decided2 | infinite(long_reference)) & care == care
+        let finite =
+            |c: Cells| _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(c.cost, _mm512_set1_ps(f32::INFINITY));
+        if undecided(diff) & finite(long_session) | undecided(diff2) & finite(long_reference)
+            == 0
         {
             return blend(less2, best, long_reference);
         }
@@ -439,19 +444,17 @@ fn choose<const FAST: bool>(
     blend(less2, best, long_reference)
 }
 
-/// Lanes where `a` is surely less than `b` by normalised cost, and lanes where the
-/// cross-product rule of [`super::decide`] settles the comparison either way.
+/// Lanes where `a` is surely less than `b` by normalised cost, and the difference
+/// of the cross products' bit patterns, which settles the comparison either way
+/// beyond [`UNDECIDED_UP_TO`] as unsigned (the rule of [`super::decide`]).
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn cross(a: Cells, b: Cells) -> (__mmask16, __mmask16) {
+fn cross(a: Cells, b: Cells) -> (__mmask16, __m512i) {
     let p = _mm512_castps_si512(_mm512_mul_ps(a.cost, b.weight));
     let q = _mm512_castps_si512(_mm512_mul_ps(b.cost, a.weight));
     let diff = _mm512_sub_epi32(q, p);
-    let bound = _mm512_set1_epi32(UNDECIDED_UP_TO);
-    (
-        _mm512_cmpgt_epi32_mask(diff, bound),
-        _mm512_cmpgt_epu32_mask(diff, bound),
-    )
+    let less = _mm512_cmpgt_epi32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO));
+    (less, diff)
 }
 
 #[target_feature(enable = "avx512f")]
@@ -490,7 +493,11 @@ mod tests {
                 },
             );
             // SAFETY: the CPU has AVX-512F (checked above).
-            let (less, decided) = unsafe { cross(a, b) };
+            let (less, diff) = unsafe { cross(a, b) };
+            // SAFETY: as above.
+            let decided = unsafe {
+                _mm512_cmpgt_epu32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO))
+            };
             for (t, &[a, la, b, lb]) in chunk.iter().enumerate() {
                 let got = (decided >> t & 1 == 1).then_some(less >> t & 1 == 1);
                 assert_eq!(got, cross_rule(a, la, b, lb), "{a} / {la} < {b} / {lb}");

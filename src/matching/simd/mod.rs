@@ -180,7 +180,7 @@ struct Workspace {
     /// `norms[j]`, the reference frames' squared norms, zero past the end.
     norms: Lines,
     /// The two columns before the next session frame: index `j + FRONT` is
-    /// reference frame j. `twice` is 2 x the local cost.
+    /// reference frame j.
     prev: ColumnState,
     prev2: ColumnState,
     /// Where a sweep writes its last two columns.
@@ -197,7 +197,8 @@ struct ColumnState {
     /// The cell's path weight + 3, what a successor's candidate weight is made of
     /// (diag: onward - 1; long session, long reference: onward).
     onward: Lines,
-    twice: Lines,
+    /// The local cost.
+    local: Lines,
 }
 
 impl ColumnState {
@@ -205,7 +206,7 @@ impl ColumnState {
         ColumnState {
             cost: Lines::filled(len, f32::INFINITY),
             onward: Lines::filled(len, 3.0),
-            twice: Lines::filled(len, f32::INFINITY),
+            local: Lines::filled(len, f32::INFINITY),
         }
     }
 

@@ -35,8 +35,8 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     let one = vdupq_n_f32(1.0);
     let two = vdupq_n_f32(2.0);
     let three = vdupq_n_f32(3.0);
-    // 2 x local cost of the block before (frame -1 is padding, infinite).
-    let mut twice_before = vdupq_n_f32(f32::INFINITY);
+    // The local costs of the block before (frame -1 is padding, infinite).
+    let mut locals_before = vdupq_n_f32(f32::INFINITY);
     for b in 0..blocks {
         let j0 = b * W;
         let x0 = j0 + FRONT;
@@ -55,16 +55,17 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
                 d = vfmaq_f32(d, r, vdupq_n_f32(s));
             }
             let d = vmaxq_f32(vdupq_n_f32(0.0), d);
-            let twice = vmulq_f32(two, d);
-            let twice_left = vextq_f32::<3>(twice_before, twice);
-            twice_before = twice;
+            let local_left = vextq_f32::<3>(locals_before, d);
+            locals_before = d;
+            // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is exact).
+            let plus_twice = |c: float32x4_t, d: float32x4_t| vfmaq_f32(c, two, d);
             let load = |v: &[f32], back: usize| vld1q_f32(v.as_ptr().add(x0 - back));
             // Predecessor weights are stored + 3 (`ColumnState::onward`).
-            let diag = vaddq_f32(load(&prev.cost, 1), twice);
+            let diag = plus_twice(load(&prev.cost, 1), d);
             let diag_weight = vsubq_f32(load(&prev.onward, 1), one);
-            let long_session = vaddq_f32(vaddq_f32(load(&prev2.cost, 1), load(&prev.twice, 0)), d);
+            let long_session = vaddq_f32(plus_twice(load(&prev2.cost, 1), load(&prev.local, 0)), d);
             let long_session_weight = load(&prev2.onward, 1);
-            let long_reference = vaddq_f32(vaddq_f32(load(&prev.cost, 2), twice_left), d);
+            let long_reference = vaddq_f32(plus_twice(load(&prev.cost, 2), local_left), d);
             let long_reference_weight = load(&prev.onward, 2);
 
             let diag_norm = vdivq_f32(diag, diag_weight);
@@ -92,7 +93,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
                 last.onward.as_mut_ptr().add(x0),
                 vaddq_f32(best_weight, three),
             );
-            vst1q_f32(last.twice.as_mut_ptr().add(x0), twice);
+            vst1q_f32(last.local.as_mut_ptr().add(x0), d);
         }
     }
 }
