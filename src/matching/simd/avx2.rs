@@ -39,7 +39,12 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     }
 }
 
-/// One column's block: its cost and weight vectors.
+/// One column's block: its costs and onward weights (path weight + 2,
+/// `ColumnState::onward`).
+///
+/// Also a candidate for a cell, whose `weight` is then one short of the candidate's
+/// path weight (diag's onward weight less one, the long steps' onward weight as it
+/// is), as [`choose`] and [`cross`] take them.
 #[derive(Clone, Copy)]
 struct Cells {
     cost: __m256,
@@ -81,10 +86,10 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let inf = _mm256_set1_ps(f32::INFINITY);
 
     // The block before block 0: padding indices 0 and 1 in its last two lanes, a
-    // free start (cost 0, weight 0, onward 3) after the unreachable index 0.
+    // free start (cost 0, weight 0, onward 2) after the unreachable index 0.
     let pad_block = Cells {
         cost: _mm256_blend_ps::<0b1000_0000>(inf, _mm256_setzero_ps()),
-        weight: three,
+        weight: two,
     };
     let mut before = [pad_block; F];
     let mut locals_before = [inf; F];
@@ -110,7 +115,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let norms_at = _mm256_loadu_ps(norms.as_ptr().add(j0));
             let locals = local_costs::<F, D>(ref_at, norms_at, queries, dims);
             let load = |v: &[f32], back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
-            // Predecessor cells carry weight + 3 (`ColumnState::onward`).
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
                 weight: load(&prev.onward, 1),
@@ -139,6 +143,9 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
                     // exact).
                     let plus_twice = |c: __m256, d: __m256| _mm256_fmadd_ps(two, d, c);
+                    // Every candidate's weight one short (see `Cells`): the onward
+                    // weight w + 2 less one for diag (w + 2), as it is for the others
+                    // (w + 3).
                     let diag = Cells {
                         cost: plus_twice(up_left.cost, d),
                         weight: _mm256_sub_ps(up_left.weight, one),
@@ -153,8 +160,9 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     };
                     let best = choose::<FAST>(diag, long_session, long_reference, care);
                     if b == end_block {
-                        ends[f] = (lane(best.cost, end_lane), lane(best.weight, end_lane));
+                        ends[f] = (lane(best.cost, end_lane), lane(best.weight, end_lane) + 1.0);
                     }
+                    // (Onward: the chosen weight + 2.)
                     cells[f] = Cells {
                         cost: best.cost,
                         weight: _mm256_add_ps(best.weight, three),
@@ -262,7 +270,8 @@ fn lane(v: __m256, i: usize) -> f32 {
 }
 
 /// The scalar kernel's choice: diag, replaced by long session if its normalised
-/// cost is lower, replaced by long reference if lower still (strict `<`).
+/// cost is lower, replaced by long reference if lower still (strict `<`). Weights
+/// in and out are one short, as [`Cells`] says.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 fn choose<const FAST: bool>(
@@ -291,7 +300,7 @@ fn choose<const FAST: bool>(
             return blend(less2, best, long_reference);
         }
     }
-    let norm = |c: Cells| _mm256_div_ps(c.cost, c.weight);
+    let norm = |c: Cells| _mm256_div_ps(c.cost, _mm256_add_ps(c.weight, _mm256_set1_ps(1.0)));
     let diag_norm = norm(diag);
     let session_norm = norm(long_session);
     let less = _mm256_cmp_ps::<_CMP_LT_OQ>(session_norm, diag_norm);
@@ -303,11 +312,14 @@ fn choose<const FAST: bool>(
 
 /// Lanes (all bits set) where `a` is surely less than `b` by normalised cost, and
 /// lanes where the cross-product rule of [`super::decide`] settles it either way.
+/// The weights are one short (see [`Cells`]): the product with the own weight is
+/// the multiply-add `c w + c`, which rounds the exact `c (w + 1)` once, as a
+/// multiplication by the integer w + 1 would.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 fn cross(a: Cells, b: Cells) -> (__m256, __m256) {
-    let p = _mm256_castps_si256(_mm256_mul_ps(a.cost, b.weight));
-    let q = _mm256_castps_si256(_mm256_mul_ps(b.cost, a.weight));
+    let p = _mm256_castps_si256(_mm256_fmadd_ps(a.cost, b.weight, a.cost));
+    let q = _mm256_castps_si256(_mm256_fmadd_ps(b.cost, a.weight, b.cost));
     let diff = _mm256_sub_epi32(q, p);
     let less = _mm256_cmpgt_epi32(diff, _mm256_set1_epi32(UNDECIDED_UP_TO));
     // Unsigned diff > UNDECIDED_UP_TO: negative differences are decided too.
@@ -341,14 +353,17 @@ mod tests {
                 // SAFETY: `v` holds W floats.
                 unsafe { _mm256_loadu_ps(v.as_ptr()) }
             };
+            // (Weights are given one short.)
+            // SAFETY: the CPU has AVX2 (checked above).
+            let short = |v: __m256| unsafe { _mm256_sub_ps(v, _mm256_set1_ps(1.0)) };
             let (a, b) = (
                 Cells {
                     cost: column(0),
-                    weight: column(1),
+                    weight: short(column(1)),
                 },
                 Cells {
                     cost: column(2),
-                    weight: column(3),
+                    weight: short(column(3)),
                 },
             );
             // SAFETY: the CPU has AVX2 (checked above).

@@ -208,7 +208,12 @@ unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
     }
 }
 
-/// One column's block: its cost and weight vectors.
+/// One column's block: its costs and onward weights (path weight + 2,
+/// `ColumnState::onward`).
+///
+/// Also a candidate for a cell, whose `weight` is then the candidate's path weight
+/// for diag and one less for the long steps (their predecessor's onward weight), as
+/// [`choose`] takes them.
 #[derive(Clone, Copy)]
 struct Cells {
     cost: __m512,
@@ -259,17 +264,15 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let end_block = (m - 1) / W;
     let end_lane = (m - 1) % W;
     let lanes_past_end = (blocks * W - m) as u32;
-    let one = _mm512_set1_ps(1.0);
     let two = _mm512_set1_ps(2.0);
-    let three = _mm512_set1_ps(3.0);
     let inf = _mm512_set1_ps(f32::INFINITY);
 
     // The block before block 0 as seen by a column of the group: its last two lanes
-    // are padding indices 0 and 1, a free start (cost 0, weight 0, kept as 0 + 3)
+    // are padding indices 0 and 1, a free start (cost 0, weight 0, kept as 0 + 2)
     // after the unreachable index 0.
     let pad_block = Cells {
         cost: _mm512_mask_mov_ps(inf, 1 << 15, _mm512_setzero_ps()),
-        weight: three,
+        weight: two,
     };
     let mut before = [pad_block; F];
     // The local costs of the block before, for each column (padding is infinite).
@@ -297,7 +300,6 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             // Column i0 - 1 at x - 1 and x - 2, column i0 - 2 at x - 1, local cost
             // of column i0 - 1 at x.
             let load = |v: &[f32], back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
-            // Predecessor cells carry weight + 3 (`ColumnState::onward`).
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
                 weight: load(&prev.onward, 1),
@@ -332,10 +334,11 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
                     // exact).
                     let plus_twice = |c: __m512, d: __m512| _mm512_fmadd_ps(two, d, c);
-                    // Candidate weights w + 2 (diag) and w + 3 (the others).
+                    // Candidate weights w + 2 (diag, the onward weight) and w + 3 (the
+                    // others, given as w + 2).
                     let diag = Cells {
                         cost: plus_twice(up_left.cost, d),
-                        weight: _mm512_sub_ps(up_left.weight, one),
+                        weight: up_left.weight,
                     };
                     let long_session = Cells {
                         cost: _mm512_add_ps(plus_twice(up2_left.cost, local_up), d),
@@ -345,14 +348,11 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                         cost: _mm512_add_ps(plus_twice(up_left2.cost, local_left), d),
                         weight: up_left2.weight,
                     };
-                    let best = choose::<FAST>(diag, long_session, long_reference, care);
+                    cells[f] = choose::<FAST>(diag, long_session, long_reference, care);
                     if b == end_block {
-                        ends[f] = (lane(best.cost, end_lane), lane(best.weight, end_lane));
+                        let (cost, onward) = (cells[f].cost, cells[f].weight);
+                        ends[f] = (lane(cost, end_lane), lane(onward, end_lane) - 2.0);
                     }
-                    cells[f] = Cells {
-                        cost: best.cost,
-                        weight: _mm512_add_ps(best.weight, three),
-                    };
                 }};
             }
             column!(0);
@@ -403,7 +403,9 @@ fn lane(v: __m512, i: usize) -> f32 {
 }
 
 /// The scalar kernel's choice: diag, replaced by long session if its normalised
-/// cost is lower, replaced by long reference if lower still (strict `<`).
+/// cost is lower, replaced by long reference if lower still (strict `<`); the
+/// chosen cost and its onward weight (the candidate's weight + 2). The candidates'
+/// weights are as [`Cells`] says: diag's its own, the long steps' one less.
 #[target_feature(enable = "avx512f")]
 #[inline]
 fn choose<const FAST: bool>(
@@ -412,28 +414,46 @@ fn choose<const FAST: bool>(
     long_reference: Cells,
     care: __mmask16,
 ) -> Cells {
+    let one = _mm512_set1_ps(1.0);
+    let two = _mm512_set1_ps(2.0);
+    let three = _mm512_set1_ps(3.0);
     if FAST {
         let (less, diff) = cross(long_session, diag);
-        let best = blend(less, diag, long_session);
+        let best = Cells {
+            cost: _mm512_mask_blend_ps(less, diag.cost, long_session.cost),
+            weight: _mm512_mask_add_ps(diag.weight, less, long_session.weight, one),
+        };
         let (less2, diff2) = cross(long_reference, best);
+        let onward = || Cells {
+            cost: _mm512_mask_blend_ps(less2, best.cost, long_reference.cost),
+            weight: _mm512_mask_add_ps(
+                _mm512_add_ps(best.weight, two),
+                less2,
+                long_reference.weight,
+                three,
+            ),
+        };
         // Both settled where the smaller difference, as unsigned, is beyond the
         // bound (one test for the two).
         let bound = _mm512_set1_epi32(UNDECIDED_UP_TO);
         let undecided = |diff| _mm512_mask_cmple_epu32_mask(care, diff, bound);
         if undecided(_mm512_min_epu32(diff, diff2)) == 0 {
-            return blend(less2, best, long_reference);
+            return onward();
         }
         // An infinite candidate is never less, which settles unreachable cells (two
         // infinite candidates, diff = 0); the rule already gives "not less" for an
         // infinite candidate against a finite one, so `less` needs no change.
         let finite =
             |c: Cells| _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(c.cost, _mm512_set1_ps(f32::INFINITY));
-        if undecided(diff) & finite(long_session) | undecided(diff2) & finite(long_reference)
-            == 0
-        {
-            return blend(less2, best, long_reference);
+        if undecided(diff) & finite(long_session) | undecided(diff2) & finite(long_reference) == 0 {
+            return onward();
         }
     }
+    let own_weight = |c: Cells| Cells {
+        cost: c.cost,
+        weight: _mm512_add_ps(c.weight, one),
+    };
+    let (long_session, long_reference) = (own_weight(long_session), own_weight(long_reference));
     let norm = |c: Cells| _mm512_div_ps(c.cost, c.weight);
     let diag_norm = norm(diag);
     let session_norm = norm(long_session);
@@ -441,17 +461,24 @@ fn choose<const FAST: bool>(
     let best = blend(less, diag, long_session);
     let best_norm = _mm512_mask_blend_ps(less, diag_norm, session_norm);
     let less2 = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(norm(long_reference), best_norm);
-    blend(less2, best, long_reference)
+    let best = blend(less2, best, long_reference);
+    Cells {
+        cost: best.cost,
+        weight: _mm512_add_ps(best.weight, two),
+    }
 }
 
-/// Lanes where `a` is surely less than `b` by normalised cost, and the difference
-/// of the cross products' bit patterns, which settles the comparison either way
-/// beyond [`UNDECIDED_UP_TO`] as unsigned (the rule of [`super::decide`]).
+/// Lanes where the long step `long` is surely less than `other` by normalised
+/// cost, and the difference of the cross products' bit patterns, which settles the
+/// comparison either way beyond [`UNDECIDED_UP_TO`] as unsigned (the rule of
+/// [`super::decide`]). `long`'s weight is one short of its own (see [`Cells`]);
+/// the product with its own weight is the multiply-add `c w + c`, which rounds the
+/// exact `c (w + 1)` once, as a multiplication by the integer w + 1 would.
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn cross(a: Cells, b: Cells) -> (__mmask16, __m512i) {
-    let p = _mm512_castps_si512(_mm512_mul_ps(a.cost, b.weight));
-    let q = _mm512_castps_si512(_mm512_mul_ps(b.cost, a.weight));
+fn cross(long: Cells, other: Cells) -> (__mmask16, __m512i) {
+    let p = _mm512_castps_si512(_mm512_mul_ps(long.cost, other.weight));
+    let q = _mm512_castps_si512(_mm512_fmadd_ps(other.cost, long.weight, other.cost));
     let diff = _mm512_sub_epi32(q, p);
     let less = _mm512_cmpgt_epi32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO));
     (less, diff)
@@ -482,10 +509,12 @@ mod tests {
                 // SAFETY: `v` holds W floats.
                 unsafe { _mm512_loadu_ps(v.as_ptr()) }
             };
+            // (A long step's weight is given one short.)
             let (a, b) = (
                 Cells {
                     cost: column(0),
-                    weight: column(1),
+                    // SAFETY: the CPU has AVX-512F (checked above).
+                    weight: unsafe { _mm512_sub_ps(column(1), _mm512_set1_ps(1.0)) },
                 },
                 Cells {
                     cost: column(2),
@@ -495,9 +524,8 @@ mod tests {
             // SAFETY: the CPU has AVX-512F (checked above).
             let (less, diff) = unsafe { cross(a, b) };
             // SAFETY: as above.
-            let decided = unsafe {
-                _mm512_cmpgt_epu32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO))
-            };
+            let decided =
+                unsafe { _mm512_cmpgt_epu32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO)) };
             for (t, &[a, la, b, lb]) in chunk.iter().enumerate() {
                 let got = (decided >> t & 1 == 1).then_some(less >> t & 1 == 1);
                 assert_eq!(got, cross_rule(a, la, b, lb), "{a} / {la} < {b} / {lb}");

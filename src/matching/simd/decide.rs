@@ -6,7 +6,9 @@
 //! lb their exact integer path weights (2 <= l < 2^24), take the rounded cross
 //! products `P = fl(a lb)` and `Q = fl(b la)` and the difference of their bit
 //! patterns `diff = bits(Q) - bits(P)`: both are non-negative floats, so bit patterns
-//! order like values, and diff counts the representable steps between them. Write
+//! order like values, and diff counts the representable steps between them. (A path
+//! that keeps a weight one short forms `fl(b la)` as the fused multiply-add
+//! `b (la - 1) + b`: the same exact value, rounded once, so the same Q.) Write
 //! x = a/la and y = b/lb (exact reals), u = 2^-24.
 //!
 //! - `diff <= -1`: P is k >= 1 steps above Q. The exact a lb is at least P minus half

@@ -163,7 +163,7 @@ fn vector_paths_apply(reference: &Reference, session: Series<'_>) -> bool {
 /// The working columns of the vector paths, for one reference.
 ///
 /// Where the scalar columns keep the start s of each cell's path, these keep its
-/// weight w = (i + 1) - s + (j + 1), an exact integer in f32 (stored as w + 3, see
+/// weight w = (i + 1) - s + (j + 1), an exact integer in f32 (stored as w + 2, see
 /// [`ColumnState::onward`]): the candidate weights at (i, j) are then w + 2 (diag,
 /// from (i-1, j-1)) and w + 3 (from (i-2, j-1) and (i-1, j-2)), the same numbers
 /// the scalar code computes from the starts, and the sweep needs no frame index.
@@ -194,8 +194,10 @@ struct Workspace {
 
 struct ColumnState {
     cost: Lines,
-    /// The cell's path weight + 3, what a successor's candidate weight is made of
-    /// (diag: onward - 1; long session, long reference: onward).
+    /// The cell's path weight + 2: a diag successor's candidate weight, one less
+    /// than a long session or long reference successor's. (Stored so because the
+    /// AVX-512 sweep then adds no weight for diag, and folds the long steps' + 1
+    /// into the multiply-adds of its comparisons.)
     onward: Lines,
     /// The local cost.
     local: Lines,
@@ -205,20 +207,21 @@ impl ColumnState {
     fn new(len: usize) -> Self {
         ColumnState {
             cost: Lines::filled(len, f32::INFINITY),
-            onward: Lines::filled(len, 3.0),
+            onward: Lines::filled(len, 2.0),
             local: Lines::filled(len, f32::INFINITY),
         }
     }
 
     /// The padding entries of a column seen from the next one: reference frame -1
     /// is a free start at the next session frame, weight 0; frame -2 is never
-    /// reachable (its weight only has to stay positive once 3 is added).
+    /// reachable (its onward weight only has to keep the candidate weights made of it
+    /// positive).
     fn set_free_start(&mut self) {
         let (minus_two, minus_one) = (FRONT - 2, FRONT - 1);
         self.cost[minus_two] = f32::INFINITY;
         self.cost[minus_one] = 0.0;
-        self.onward[minus_two] = 3.0;
-        self.onward[minus_one] = 3.0;
+        self.onward[minus_two] = 2.0;
+        self.onward[minus_one] = 2.0;
     }
 }
 
@@ -331,8 +334,8 @@ impl Workspace {
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
         ws.prev.set_free_start();
-        // (Weight + 3 at reference frame j >= -1: j + 1 + 3 for column -1, j + 3 for
-        // column -2; frame -2 keeps 3.)
+        // (Onward weight at reference frame t = j - 1 >= -1: weight t + 1 = j + 2 for
+        // column -1, t = j - 1 + 2 for column -2; frame -2 keeps 2.)
         for (j, (w, w2)) in ws
             .prev
             .onward
@@ -341,8 +344,8 @@ impl Workspace {
             .skip(FRONT - 1)
             .enumerate()
         {
-            *w = (j + 3) as f32;
-            *w2 = (j + 2) as f32;
+            *w = (j + 2) as f32;
+            *w2 = (j + 1) as f32;
         }
         ws
     }

@@ -34,7 +34,6 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     let end_lane = (m - 1) % W;
     let one = vdupq_n_f32(1.0);
     let two = vdupq_n_f32(2.0);
-    let three = vdupq_n_f32(3.0);
     // The local costs of the block before (frame -1 is padding, infinite).
     let mut locals_before = vdupq_n_f32(f32::INFINITY);
     for b in 0..blocks {
@@ -60,13 +59,14 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
             // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is exact).
             let plus_twice = |c: float32x4_t, d: float32x4_t| vfmaq_f32(c, two, d);
             let load = |v: &[f32], back: usize| vld1q_f32(v.as_ptr().add(x0 - back));
-            // Predecessor weights are stored + 3 (`ColumnState::onward`).
+            // Predecessor weights are stored + 2 (`ColumnState::onward`), diag's
+            // candidate weight; the long steps' are one more.
             let diag = plus_twice(load(&prev.cost, 1), d);
-            let diag_weight = vsubq_f32(load(&prev.onward, 1), one);
+            let diag_weight = load(&prev.onward, 1);
             let long_session = vaddq_f32(plus_twice(load(&prev2.cost, 1), load(&prev.local, 0)), d);
-            let long_session_weight = load(&prev2.onward, 1);
+            let long_session_weight = vaddq_f32(load(&prev2.onward, 1), one);
             let long_reference = vaddq_f32(plus_twice(load(&prev.cost, 2), local_left), d);
-            let long_reference_weight = load(&prev.onward, 2);
+            let long_reference_weight = vaddq_f32(load(&prev.onward, 2), one);
 
             let diag_norm = vdivq_f32(diag, diag_weight);
             let session_norm = vdivq_f32(long_session, long_session_weight);
@@ -91,7 +91,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
             vst1q_f32(last.cost.as_mut_ptr().add(x0), best);
             vst1q_f32(
                 last.onward.as_mut_ptr().add(x0),
-                vaddq_f32(best_weight, three),
+                vaddq_f32(best_weight, two),
             );
             vst1q_f32(last.local.as_mut_ptr().add(x0), d);
         }
