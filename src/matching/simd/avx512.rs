@@ -99,12 +99,24 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
 /// lane.
 #[target_feature(enable = "avx512f")]
 fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
-    ws.tile.grow_to(frames * ws.stride);
+    ws.tile
+        .grow_to(frames * tile_row_len(ws.stride), f32::INFINITY);
     if frames == TILE_FRAMES {
         tile_rows::<TILE_FRAMES, 2>(ws, queries);
     } else {
         tile_rows::<1, 4>(ws, queries);
     }
+}
+
+/// Where row `f` of the tile starts: rows of `stride` local costs, each after a
+/// line of infinite padding (reference frames before 0), so that the block of
+/// left neighbours of a row's first block loads like any other.
+fn tile_row(stride: usize, f: usize) -> usize {
+    f * tile_row_len(stride) + FRONT
+}
+
+fn tile_row_len(stride: usize) -> usize {
+    FRONT + stride
 }
 
 /// [`local_cost_tile`] for `F` frames, `B` blocks of reference frames at a time and
@@ -129,7 +141,7 @@ fn tile_rows<const F: usize, const B: usize>(ws: &mut Workspace, queries: &[f32]
 #[inline]
 fn tile_block<const F: usize, const B: usize>(ws: &mut Workspace, queries: &[f32], b0: usize) {
     let stride = ws.stride;
-    if queries.len() != F * (ws.dims + 1) || ws.tile.len() < F * stride {
+    if queries.len() != F * (ws.dims + 1) || ws.tile.len() < F * tile_row_len(stride) {
         return;
     }
     // SAFETY: `queries` holds the F frames' queries and the tile F rows (checked
@@ -138,7 +150,7 @@ fn tile_block<const F: usize, const B: usize>(ws: &mut Workspace, queries: &[f32
         let sums = local_costs::<F, 0, B>(&ws.reference, &ws.norms, ws.dims, queries, b0);
         for (b, sums) in sums.iter().enumerate() {
             for (f, &sum) in sums.iter().enumerate() {
-                let at = f * stride + (b0 + b) * W;
+                let at = tile_row(stride, f) + (b0 + b) * W;
                 _mm512_storeu_ps(ws.tile.as_mut_ptr().add(at), sum);
             }
         }
@@ -249,7 +261,7 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let (m, dims, stride) = (*m, *dims, *stride);
     // Fused: the call's only pass (first = 0).
     let locals_given = if D == 0 {
-        tile.len() >= (first + F) * stride
+        tile.len() >= (first + F) * tile_row_len(stride)
     } else {
         D == dims && first == 0 && queries.len() == F * (dims + 1)
     };
@@ -288,11 +300,12 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
         };
         // SAFETY (every load and store below): `Workspace::new` made each column
         // array FRONT + stride long, so x0 - 2 >= 0 and x0 + W <= FRONT + stride, and
-        // with D = 0 the tile holds (first + F) x stride values (checked above).
+        // with D = 0 the tile holds rows up to first + F, each after its padding
+        // line (checked above), so j0 - 1 within a row is still in the tile.
         unsafe {
             let locals: [__m512; F] = if D == 0 {
                 std::array::from_fn(|f| {
-                    _mm512_loadu_ps(tile.as_ptr().add((first + f) * stride + j0))
+                    _mm512_loadu_ps(tile.as_ptr().add(tile_row(stride, first + f) + j0))
                 })
             } else {
                 fused(b)
@@ -327,10 +340,16 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                         local_up = locals[f - 1];
                     }
                     let d = locals[f];
-                    let local_left = _mm512_castsi512_ps(_mm512_alignr_epi32::<15>(
-                        _mm512_castps_si512(d),
-                        _mm512_castps_si512(locals_before[f]),
-                    ));
+                    // From the tile where it is there (a load instead of a shuffle,
+                    // whose port the recurrence is short of).
+                    let local_left = if D == 0 {
+                        _mm512_loadu_ps(tile.as_ptr().add(tile_row(stride, first + f) + j0 - 1))
+                    } else {
+                        _mm512_castsi512_ps(_mm512_alignr_epi32::<15>(
+                            _mm512_castps_si512(d),
+                            _mm512_castps_si512(locals_before[f]),
+                        ))
+                    };
                     // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
                     // exact).
                     let plus_twice = |c: __m512, d: __m512| _mm512_fmadd_ps(two, d, c);

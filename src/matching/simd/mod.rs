@@ -187,7 +187,7 @@ struct Workspace {
     last: ColumnState,
     last2: ColumnState,
     /// Local costs computed ahead of the recurrence by the paths that do (one row
-    /// of `stride` per session frame of a sweep).
+    /// per session frame of a sweep, laid out by the path).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     tile: Lines,
 }
@@ -247,12 +247,12 @@ impl Lines {
         Lines(vec![Line([value; MAX_LANES]); len.div_ceil(MAX_LANES)])
     }
 
-    /// Grows to at least `len` floats, new ones 0.
+    /// Grows to at least `len` floats, new ones `value`.
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    fn grow_to(&mut self, len: usize) {
+    fn grow_to(&mut self, len: usize, value: f32) {
         let lines = len.div_ceil(MAX_LANES);
         if self.0.len() < lines {
-            self.0.resize(lines, Line([0.0; MAX_LANES]));
+            self.0.resize(lines, Line([value; MAX_LANES]));
         }
     }
 }
