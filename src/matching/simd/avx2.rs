@@ -85,8 +85,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let three = _mm256_set1_ps(3.0);
     let inf = _mm256_set1_ps(f32::INFINITY);
 
-    // The block before block 0: padding indices 0 and 1 in its last two lanes, a
-    // free start (cost 0, weight 0, onward 2) after the unreachable index 0.
+    // The block before block 0: the padding frames -2 and -1 in its last two lanes,
+    // a free start (cost 0, weight 0, onward 2) after the unreachable frame -2.
     let pad_block = Cells {
         cost: _mm256_blend_ps::<0b1000_0000>(inf, _mm256_setzero_ps()),
         weight: two,
@@ -344,7 +344,7 @@ mod tests {
 
     #[test]
     fn the_vector_rule_is_the_scalar_rule() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !super::super::KernelPath::Avx2.is_available() {
             return;
         }
         for chunk in near_ties(200_000, 78).chunks_exact(W) {
@@ -354,7 +354,7 @@ mod tests {
                 unsafe { _mm256_loadu_ps(v.as_ptr()) }
             };
             // (Weights are given one short.)
-            // SAFETY: the CPU has AVX2 (checked above).
+            // SAFETY: the CPU has AVX2 and FMA (checked above).
             let short = |v: __m256| unsafe { _mm256_sub_ps(v, _mm256_set1_ps(1.0)) };
             let (a, b) = (
                 Cells {
@@ -366,7 +366,7 @@ mod tests {
                     weight: short(column(3)),
                 },
             );
-            // SAFETY: the CPU has AVX2 (checked above).
+            // SAFETY: as above.
             let (less, decided) = unsafe { cross(a, b) };
             // SAFETY: as above.
             let (less, decided) =

@@ -95,7 +95,7 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
 
 /// The local costs of the session frames given by `queries` (all the call's
 /// frames, [`TILE_FRAMES`] or one) against every reference frame, into `ws.tile`
-/// (frame f's at `f * stride`): the scalar kernel's `squared_distances`, lane by
+/// (frame f's row at [`tile_row`]): the scalar kernel's `squared_distances`, lane by
 /// lane.
 #[target_feature(enable = "avx512f")]
 fn local_cost_tile(ws: &mut Workspace, queries: &[f32], frames: usize) {
@@ -280,8 +280,8 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let inf = _mm512_set1_ps(f32::INFINITY);
 
     // The block before block 0 as seen by a column of the group: its last two lanes
-    // are padding indices 0 and 1, a free start (cost 0, weight 0, kept as 0 + 2)
-    // after the unreachable index 0.
+    // are the padding frames -2 and -1, a free start (cost 0, weight 0, kept as
+    // 0 + 2) after the unreachable frame -2.
     let pad_block = Cells {
         cost: _mm512_mask_mov_ps(inf, 1 << 15, _mm512_setzero_ps()),
         weight: two,

@@ -14,9 +14,9 @@
 //! provably agrees.
 //!
 //! Working state differs from the scalar kernel's columns only in representation,
-//! never in value: local costs are kept doubled (`2 d` is exact and is what the
-//! recurrence reads), each cell keeps its path weight instead of its start (see
-//! `Workspace`), and the arrays are padded to whole vectors so that no scalar
+//! never in value: each cell keeps its path weight instead of its start (see
+//! `Workspace`), c + 2 d is one fused multiply-add (the same rounding, doubling
+//! being exact), and the arrays are padded to whole vectors so that no scalar
 //! remainder loop is needed (lanes past the reference's end compute values that no
 //! real lane ever reads). Several session frames share one sweep over the reference
 //! where the path supports it, so the working arrays are streamed less often.
@@ -329,7 +329,7 @@ impl Workspace {
             prev2: ColumnState::new(len),
             last: ColumnState::new(len),
             last2: ColumnState::new(len),
-            tile: Lines::filled(0, 0.0),
+            tile: Lines::filled(0, f32::INFINITY),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
         // -2 nothing; every start is 0, so the weights are those of start 0.
