@@ -5,10 +5,9 @@
 //! `cargo bench --bench kernel`; throughput is reported in elements = cells (M x N).
 //!
 //! Each path, and growth, is measured on two kinds of series: the plain random walk,
-//! which drifts ever further from the reference as N grows (the normalised costs of
-//! neighbouring paths then differ in ever fewer bits, so more comparisons need the
-//! divisions), and a walk reflected into the reference's range, as a dancer stays
-//! in the room.
+//! which drifts ever further from the reference as N grows (more blocks of cells
+//! then hold candidates of different starts, which are compared by their weights),
+//! and a walk reflected into the reference's range, as a dancer stays in the room.
 
 use std::hint::black_box;
 use std::time::Duration;

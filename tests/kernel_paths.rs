@@ -2,7 +2,7 @@
 //! the same normalised cost (compared bit for bit) and the same start for every
 //! session frame, on sizes that leave remainders in every vector width, on data
 //! that makes the recurrence's choices hard (ties, zeros, unreachable ends) and on
-//! data outside the range where the vector paths skip the divisions.
+//! data of extreme magnitudes (products that overflow or underflow).
 
 use furi::matching::simd::{self, KernelPath};
 use furi::matching::{EndMatch, Reference, Series, kernel, subsequence};
@@ -39,10 +39,11 @@ enum Data {
     SmallIntegers,
     /// The same frame throughout: every local cost against a copy is zero.
     Constant,
-    /// Values far outside the vector paths' division-free range.
+    /// Values of extreme magnitudes: cross products that overflow to infinity or
+    /// underflow.
     Extreme,
-    /// Zeros and values just inside the division-free range (down to 2^-27): the
-    /// smallest costs the division-free comparisons are trusted with.
+    /// Zeros and neighbouring tiny values (local costs down to 2^-100): many equal
+    /// cross products, decided by the exact comparison.
     Tiny,
 }
 
@@ -167,7 +168,7 @@ fn every_path_matches_the_scalar_kernel_on_tiny_values() {
 #[test]
 fn every_path_matches_the_scalar_kernel_on_a_long_session() {
     // Long enough for long paths, whose candidates' normalised costs are close
-    // (the cases the division-free test leaves to the divisions).
+    // (the cases the cross products leave to the exact comparison).
     check_sizes(Data::RandomWalk, 5, &[(203, 3001, 3), (64, 2000, 30)]);
 }
 

@@ -8,7 +8,10 @@
 //! every path from (s, 0) to (e, M-1) weigh (e - s + 1) + M exactly, so the cost
 //! divided by that is comparable between matches of different length, which keeps
 //! the matcher from preferring short matches (the paper's furi came out too short).
-//! At each cell the predecessor with the lowest normalised cost is kept.
+//! At each cell the predecessor with the lowest normalised cost is kept, the costs
+//! compared exactly ([`normalised_less`]): no rounding of a quotient decides a
+//! near-tie, and candidates with the same start compare by cost alone, which the
+//! vector paths exploit.
 //!
 //! Local cost: squared Euclidean distance between feature vectors, as
 //! |r|^2 + |s|^2 - 2 r.s with fused multiply-adds (see [`squared_distances`]): one
@@ -213,6 +216,40 @@ fn squared_distances_in_order(reference: &Reference, frame: &[f32], out: &mut [f
     }
 }
 
+/// Whether cost `a` over path weight `la` is below cost `b` over `lb`, exactly: as
+/// `a lb < b la`, in f64, where the product of an f32 (24 significant bits) and an
+/// integer weight below 2^29 is exact, so the comparison is that of the two real
+/// quotients. Weights are positive, so an infinite cost is never less, and a NaN
+/// never less nor more. With equal weights it is `a < b`.
+#[inline(always)]
+pub(crate) fn normalised_less(a: f32, la: f64, b: f32, lb: f64) -> bool {
+    f64::from(a) * lb < f64::from(b) * la
+}
+
+/// The step into a cell: diag, replaced by long session if its normalised cost is
+/// lower, replaced by long reference if lower still. Each candidate is its cost
+/// and its path weight; the answer is the index of the chosen one (0 diag, 1 long
+/// session, 2 long reference). Every path decides with this rule, the vector
+/// paths lane by lane where their own test leaves a comparison open.
+#[inline(always)]
+pub(crate) fn choose_step(candidates: [(f32, f64); 3]) -> usize {
+    let [diag, long_session, long_reference] = candidates;
+    let (mut best, mut at) = (diag, 0);
+    if normalised_less(long_session.0, long_session.1, best.0, best.1) {
+        (best, at) = (long_session, 1);
+    }
+    if normalised_less(long_reference.0, long_reference.1, best.0, best.1) {
+        at = 2;
+    }
+    at
+}
+
+/// Path weight (i + 1 - s) + (j + 1) of a path from (s, -1) to (i, j).
+#[inline(always)]
+fn path_weight(i: usize, start: u32, j: usize) -> f64 {
+    (i + 1) as f64 - f64::from(start) + (j + 1) as f64
+}
+
 /// One column of the recurrence for session frame i.
 pub(crate) fn column_scalar(cols: &mut Columns, i: usize, m: usize) {
     let Columns {
@@ -225,46 +262,39 @@ pub(crate) fn column_scalar(cols: &mut Columns, i: usize, m: usize) {
         start_prev,
         start_cur,
     } = cols;
-    let i_plus_1 = (i + 1) as f32;
     for j in 0..m {
         let x = j + PAD;
         let d = local_cur[x];
-        let diag = cost_prev[x - 1] + 2.0 * d;
-        let diag_start = start_prev[x - 1];
-        let long_session = cost_prev2[x - 1] + 2.0 * local_prev[x] + d;
-        let long_session_start = start_prev2[x - 1];
-        let long_reference = cost_prev[x - 2] + 2.0 * local_cur[x - 1] + d;
-        let long_reference_start = start_prev[x - 2];
-        // Path weight (i - s + 1) + (j + 1).
-        let len = |s: u32| i_plus_1 - s as f32 + (j + 1) as f32;
-        let mut best = diag;
-        let mut best_norm = diag / len(diag_start);
-        let mut best_start = diag_start;
-        let norm = long_session / len(long_session_start);
-        if norm < best_norm {
-            best = long_session;
-            best_norm = norm;
-            best_start = long_session_start;
-        }
-        let norm = long_reference / len(long_reference_start);
-        if norm < best_norm {
-            best = long_reference;
-            best_start = long_reference_start;
-        }
-        cost_cur[x] = best;
-        start_cur[x] = best_start;
+        let candidates = [
+            (cost_prev[x - 1] + 2.0 * d, start_prev[x - 1]),
+            (
+                cost_prev2[x - 1] + 2.0 * local_prev[x] + d,
+                start_prev2[x - 1],
+            ),
+            (
+                cost_prev[x - 2] + 2.0 * local_cur[x - 1] + d,
+                start_prev[x - 2],
+            ),
+        ];
+        let at = choose_step(candidates.map(|(cost, start)| (cost, path_weight(i, start, j))));
+        (cost_cur[x], start_cur[x]) = candidates[at];
+    }
+}
+
+/// The match ending at session frame i from the reference's last cell: its cost
+/// over the weight (i + 1) - s + m. One definition for every path.
+pub(crate) fn end_match_from(cost: f32, start: u32, i: usize, m: usize) -> EndMatch {
+    let weight = (i + 1) as f32 - start as f32 + m as f32;
+    EndMatch {
+        cost: cost / weight,
+        start,
     }
 }
 
 /// The end-of-reference entry of the column just computed.
 pub(crate) fn end_match(cols: &Columns, i: usize, m: usize) -> EndMatch {
     let x = m - 1 + PAD;
-    let start = cols.start_cur[x];
-    let weight = (i + 1) as f32 - start as f32 + m as f32;
-    EndMatch {
-        cost: cols.cost_cur[x] / weight,
-        start,
-    }
+    end_match_from(cols.cost_cur[x], cols.start_cur[x], i, m)
 }
 
 /// The scalar kernel: every other path must give the same numbers.

@@ -1,11 +1,9 @@
 //! The AVX2 sweep: 8 reference frames per vector, two session frames per pass over
 //! the reference. The same computation as [`super::avx512`] (see there and
-//! [`super::decide`]) with vector masks instead of mask registers; two frames per
-//! pass because AVX2 has half the registers.
+//! [`super::decide`]) with vector masks instead of mask registers.
 
 use std::arch::x86_64::*;
 
-use super::decide::UNDECIDED_UP_TO;
 use super::{FRONT, Workspace};
 
 const W: usize = 8;
@@ -13,22 +11,17 @@ const W: usize = 8;
 /// Session frames per pass.
 pub(super) const GROUP: usize = 2;
 
-/// Columns of the session frames given by `queries` (one per entry of `ends`). With
-/// `fast`, comparisons are decided without dividing where [`super::decide`] allows
-/// it (the caller has checked the data).
+/// Columns of the session frames given by `queries` (one per entry of `ends`), the
+/// first of them session frame `frame`.
 #[target_feature(enable = "avx2,fma")]
-pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], fast: bool) {
+pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], frame: usize) {
     macro_rules! dispatch {
         ($f:literal) => {
-            match (ws.dims, fast) {
-                (1, true) => sweep_n::<$f, 1, true>(ws, queries, ends),
-                (2, true) => sweep_n::<$f, 2, true>(ws, queries, ends),
-                (3, true) => sweep_n::<$f, 3, true>(ws, queries, ends),
-                (_, true) => sweep_n::<$f, 0, true>(ws, queries, ends),
-                (1, false) => sweep_n::<$f, 1, false>(ws, queries, ends),
-                (2, false) => sweep_n::<$f, 2, false>(ws, queries, ends),
-                (3, false) => sweep_n::<$f, 3, false>(ws, queries, ends),
-                (_, false) => sweep_n::<$f, 0, false>(ws, queries, ends),
+            match ws.dims {
+                1 => sweep_n::<$f, 1>(ws, queries, ends, frame),
+                2 => sweep_n::<$f, 2>(ws, queries, ends, frame),
+                3 => sweep_n::<$f, 3>(ws, queries, ends, frame),
+                _ => sweep_n::<$f, 0>(ws, queries, ends, frame),
             }
         };
     }
@@ -39,25 +32,21 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     }
 }
 
-/// One column's block: its costs and onward weights (path weight + 2,
-/// `ColumnState::onward`).
-///
-/// Also a candidate for a cell, whose `weight` is then one short of the candidate's
-/// path weight (diag's onward weight less one, the long steps' onward weight as it
-/// is), as [`choose`] and [`cross`] take them.
+/// One column's block, or a cell's candidates: costs and starts.
 #[derive(Clone, Copy)]
 struct Cells {
     cost: __m256,
-    weight: __m256,
+    start: __m256,
 }
 
 /// `F` session frames per pass (1 or 2); `D` the dimensions if fixed, 0 for any.
 #[target_feature(enable = "avx2,fma")]
 #[inline(never)]
-fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
+fn sweep_n<const F: usize, const D: usize>(
     ws: &mut Workspace,
     queries: &[f32],
     ends: &mut [(f32, f32)],
+    frame: usize,
 ) {
     const { assert!(F == 1 || F == 2) };
     if !ws.fits(queries, ends, F, D) {
@@ -80,18 +69,17 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let end_block = (m - 1) / W;
     let end_lane = (m - 1) % W;
     let lanes_past_end = blocks * W - m;
-    let one = _mm256_set1_ps(1.0);
     let two = _mm256_set1_ps(2.0);
-    let three = _mm256_set1_ps(3.0);
     let inf = _mm256_set1_ps(f32::INFINITY);
 
-    // The block before block 0: the padding frames -2 and -1 in its last two lanes,
-    // a free start (cost 0, weight 0, onward 2) after the unreachable frame -2.
-    let pad_block = Cells {
+    // The block before block 0 as seen by each column of the group: the padding
+    // frames -2 and -1 in its last two lanes, a free start at the next session frame
+    // (cost 0) after the unreachable frame -2.
+    let pad_block = |f: usize| Cells {
         cost: _mm256_blend_ps::<0b1000_0000>(inf, _mm256_setzero_ps()),
-        weight: two,
+        start: _mm256_set1_ps((frame + f + 1) as f32),
     };
-    let mut before = [pad_block; F];
+    let mut before: [Cells; F] = std::array::from_fn(pad_block);
     let mut locals_before = [inf; F];
 
     for b in 0..blocks {
@@ -117,18 +105,18 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let load = |v: &[f32], back: usize| _mm256_loadu_ps(v.as_ptr().add(x0 - back));
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
-                weight: load(&prev.onward, 1),
+                start: load(&prev.start, 1),
             };
             let mut up_left2 = Cells {
                 cost: load(&prev.cost, 2),
-                weight: load(&prev.onward, 2),
+                start: load(&prev.start, 2),
             };
             let mut up2_left = Cells {
                 cost: load(&prev2.cost, 1),
-                weight: load(&prev2.onward, 1),
+                start: load(&prev2.start, 1),
             };
             let mut local_up = load(&prev.local, 0);
-            let mut cells = [pad_block; F];
+            let mut cells = before;
             macro_rules! column {
                 ($f:expr) => {{
                     let f: usize = $f;
@@ -143,30 +131,25 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
                     // exact).
                     let plus_twice = |c: __m256, d: __m256| _mm256_fmadd_ps(two, d, c);
-                    // Every candidate's weight one short (see `Cells`): the onward
-                    // weight w + 2 less one for diag (w + 2), as it is for the others
-                    // (w + 3).
                     let diag = Cells {
                         cost: plus_twice(up_left.cost, d),
-                        weight: _mm256_sub_ps(up_left.weight, one),
+                        start: up_left.start,
                     };
                     let long_session = Cells {
                         cost: _mm256_add_ps(plus_twice(up2_left.cost, local_up), d),
-                        weight: up2_left.weight,
+                        start: up2_left.start,
                     };
                     let long_reference = Cells {
                         cost: _mm256_add_ps(plus_twice(up_left2.cost, local_left), d),
-                        weight: up_left2.weight,
+                        start: up_left2.start,
                     };
-                    let best = choose::<FAST>(diag, long_session, long_reference, care);
+                    // Path weights (i + 1) - s + (j + 1) at lane t: (i + j0 + 2 + t) - s.
+                    let weight_base = (frame + f + j0 + 2) as f32;
+                    cells[f] = choose(diag, long_session, long_reference, care, weight_base);
                     if b == end_block {
-                        ends[f] = (lane(best.cost, end_lane), lane(best.weight, end_lane) + 1.0);
+                        let (cost, start) = (cells[f].cost, cells[f].start);
+                        ends[f] = (lane(cost, end_lane), lane(start, end_lane));
                     }
-                    // (Onward: the chosen weight + 2.)
-                    cells[f] = Cells {
-                        cost: best.cost,
-                        weight: _mm256_add_ps(best.weight, three),
-                    };
                 }};
             }
             column!(0);
@@ -178,11 +161,11 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let store = |v: &mut [f32], x: __m256| _mm256_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
-            store(&mut last.onward, c_last.weight);
+            store(&mut last.start, c_last.start);
             store(&mut last.local, locals[F - 1]);
             if F > 1 {
                 store(&mut last2.cost, c_last2.cost);
-                store(&mut last2.onward, c_last2.weight);
+                store(&mut last2.start, c_last2.start);
             }
         }
     }
@@ -249,12 +232,12 @@ fn shift<const BY: usize>(cur: Cells, before: Cells) -> Cells {
     if BY == 1 {
         Cells {
             cost: shift_by::<12>(cur.cost, before.cost),
-            weight: shift_by::<12>(cur.weight, before.weight),
+            start: shift_by::<12>(cur.start, before.start),
         }
     } else {
         Cells {
             cost: shift_by::<8>(cur.cost, before.cost),
-            weight: shift_by::<8>(cur.weight, before.weight),
+            start: shift_by::<8>(cur.start, before.start),
         }
     }
 }
@@ -269,81 +252,146 @@ fn lane(v: __m256, i: usize) -> f32 {
     out.get(i).copied().unwrap_or(f32::INFINITY)
 }
 
-/// The scalar kernel's choice: diag, replaced by long session if its normalised
-/// cost is lower, replaced by long reference if lower still (strict `<`). Weights
-/// in and out are one short, as [`Cells`] says.
+/// The scalar kernel's choice (`kernel::choose_step`) in every lane, decided as
+/// [`super::decide`] says. `weight_base` + t - start is lane t's path weight.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn choose<const FAST: bool>(
+fn choose(
     diag: Cells,
     long_session: Cells,
     long_reference: Cells,
     care: i32,
+    weight_base: f32,
 ) -> Cells {
-    if FAST {
-        let (less, decided) = cross(long_session, diag);
-        let best = blend(less, diag, long_session);
-        let (less2, decided2) = cross(long_reference, best);
-        if _mm256_movemask_ps(_mm256_and_ps(decided, decided2)) & care == care {
-            return blend(less2, best, long_reference);
-        }
-        // An infinite candidate is never less, which settles unreachable cells (two
-        // infinite candidates, diff = 0); the rule already gives "not less" for an
-        // infinite candidate against a finite one, so `less` needs no change.
-        let infinite =
-            |c: Cells| _mm256_cmp_ps::<_CMP_EQ_OQ>(c.cost, _mm256_set1_ps(f32::INFINITY));
-        let settled = _mm256_and_ps(
-            _mm256_or_ps(decided, infinite(long_session)),
-            _mm256_or_ps(decided2, infinite(long_reference)),
-        );
-        if _mm256_movemask_ps(settled) & care == care {
-            return blend(less2, best, long_reference);
+    let same_start = _mm256_and_ps(
+        _mm256_cmp_ps::<_CMP_EQ_OQ>(diag.start, long_session.start),
+        _mm256_cmp_ps::<_CMP_EQ_OQ>(diag.start, long_reference.start),
+    );
+    if _mm256_movemask_ps(same_start) & care == care {
+        // Equal weights: the smallest cost, diag's where they tie (all the same path
+        // weight and start).
+        let best = _mm256_min_ps(long_session.cost, diag.cost);
+        return Cells {
+            cost: _mm256_min_ps(long_reference.cost, best),
+            start: diag.start,
+        };
+    }
+    choose_by_weights(diag, long_session, long_reference, care, weight_base)
+}
+
+/// [`choose`] where the starts differ: by rounded cross products, or exactly where
+/// two products are equal.
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn choose_by_weights(
+    diag: Cells,
+    long_session: Cells,
+    long_reference: Cells,
+    care: i32,
+    weight_base: f32,
+) -> Cells {
+    let lanes = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+    let base = _mm256_add_ps(lanes, _mm256_set1_ps(weight_base));
+    let weighed = |c: Cells| Weighed {
+        cost: c.cost,
+        start: c.start,
+        weight: _mm256_sub_ps(base, c.start),
+    };
+    let (diag, long_session, long_reference) = (
+        weighed(diag),
+        weighed(long_session),
+        weighed(long_reference),
+    );
+    let (less, open) = cross(long_session, diag);
+    let best = blend(less, diag, long_session);
+    let (less2, open2) = cross(long_reference, best);
+    if _mm256_movemask_ps(_mm256_or_ps(open, open2)) & care == 0 {
+        return blend(less2, best, long_reference).cells();
+    }
+    choose_exactly(diag, long_session, long_reference)
+}
+
+/// A candidate with its path weights.
+#[derive(Clone, Copy)]
+struct Weighed {
+    cost: __m256,
+    start: __m256,
+    weight: __m256,
+}
+
+impl Weighed {
+    fn cells(self) -> Cells {
+        Cells {
+            cost: self.cost,
+            start: self.start,
         }
     }
-    let norm = |c: Cells| _mm256_div_ps(c.cost, _mm256_add_ps(c.weight, _mm256_set1_ps(1.0)));
-    let diag_norm = norm(diag);
-    let session_norm = norm(long_session);
-    let less = _mm256_cmp_ps::<_CMP_LT_OQ>(session_norm, diag_norm);
-    let best = blend(less, diag, long_session);
-    let best_norm = _mm256_blendv_ps(diag_norm, session_norm, less);
-    let less2 = _mm256_cmp_ps::<_CMP_LT_OQ>(norm(long_reference), best_norm);
-    blend(less2, best, long_reference)
 }
 
-/// Lanes (all bits set) where `a` is surely less than `b` by normalised cost, and
-/// lanes where the cross-product rule of [`super::decide`] settles it either way.
-/// The weights are one short (see [`Cells`]): the product with the own weight is
-/// the multiply-add `c w + c`, which rounds the exact `c (w + 1)` once, as a
-/// multiplication by the integer w + 1 would.
+/// Lanes (all bits set) where `a` is less than `b` by normalised cost as far as the
+/// rounded cross products tell, and lanes where they are equal and tell nothing.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn cross(a: Cells, b: Cells) -> (__m256, __m256) {
-    let p = _mm256_castps_si256(_mm256_fmadd_ps(a.cost, b.weight, a.cost));
-    let q = _mm256_castps_si256(_mm256_fmadd_ps(b.cost, a.weight, b.cost));
-    let diff = _mm256_sub_epi32(q, p);
-    let less = _mm256_cmpgt_epi32(diff, _mm256_set1_epi32(UNDECIDED_UP_TO));
-    // Unsigned diff > UNDECIDED_UP_TO: negative differences are decided too.
-    let above = _mm256_set1_epi32(UNDECIDED_UP_TO + 1);
-    let decided = _mm256_cmpeq_epi32(_mm256_max_epu32(diff, above), diff);
-    (_mm256_castsi256_ps(less), _mm256_castsi256_ps(decided))
+fn cross(a: Weighed, b: Weighed) -> (__m256, __m256) {
+    let p = _mm256_mul_ps(a.cost, b.weight);
+    let q = _mm256_mul_ps(b.cost, a.weight);
+    (
+        _mm256_cmp_ps::<_CMP_LT_OQ>(p, q),
+        _mm256_cmp_ps::<_CMP_EQ_OQ>(p, q),
+    )
+}
+
+/// [`choose`] by the scalar's rule in every lane, in f64. (Inlined although rare:
+/// out of line, its arguments went through the stack in every block that reached
+/// the cross products, which cost about 7 % at D = 3, measured.)
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn choose_exactly(diag: Weighed, long_session: Weighed, long_reference: Weighed) -> Cells {
+    let best = blend(exact_less(long_session, diag), diag, long_session);
+    blend(exact_less(long_reference, best), best, long_reference).cells()
+}
+
+/// `kernel::normalised_less(a, la, b, lb)` in every lane (all bits set): the costs
+/// and weights widened to f64 (exactly), the products exact, compared.
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn exact_less(a: Weighed, b: Weighed) -> __m256 {
+    let low = |v: __m256| _mm256_cvtps_pd(_mm256_castps256_ps128(v));
+    let high = |v: __m256| _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v));
+    let less = |a_cost, a_weight, b_cost, b_weight| {
+        _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(
+            _mm256_mul_pd(a_cost, b_weight),
+            _mm256_mul_pd(b_cost, a_weight),
+        ))
+    };
+    let less_low = less(low(a.cost), low(a.weight), low(b.cost), low(b.weight));
+    let less_high = less(high(a.cost), high(a.weight), high(b.cost), high(b.weight));
+    // The eight lane bits back to a lane mask.
+    let bits = _mm256_set1_epi32(less_low | less_high << 4);
+    let lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    _mm256_castsi256_ps(_mm256_cmpeq_epi32(
+        _mm256_and_si256(bits, lane_bit),
+        lane_bit,
+    ))
 }
 
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn blend(take: __m256, keep: Cells, new: Cells) -> Cells {
-    Cells {
+fn blend(take: __m256, keep: Weighed, new: Weighed) -> Weighed {
+    Weighed {
         cost: _mm256_blendv_ps(keep.cost, new.cost, take),
+        start: _mm256_blendv_ps(keep.start, new.start, take),
         weight: _mm256_blendv_ps(keep.weight, new.weight, take),
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::decide::tests::{cross_rule, near_ties};
+    use super::super::decide::tests::{cross_rule, exact_rule, near_ties};
     use super::*;
 
     #[test]
-    fn the_vector_rule_is_the_scalar_rule() {
+    fn the_vector_tests_are_the_scalar_rule() {
         if !super::super::KernelPath::Avx2.is_available() {
             return;
         }
@@ -353,27 +401,34 @@ mod tests {
                 // SAFETY: `v` holds W floats.
                 unsafe { _mm256_loadu_ps(v.as_ptr()) }
             };
-            // (Weights are given one short.)
-            // SAFETY: the CPU has AVX2 and FMA (checked above).
-            let short = |v: __m256| unsafe { _mm256_sub_ps(v, _mm256_set1_ps(1.0)) };
+            // SAFETY (the intrinsics): the CPU has AVX2 and FMA (checked above).
+            let zero = unsafe { _mm256_setzero_ps() };
             let (a, b) = (
-                Cells {
+                Weighed {
                     cost: column(0),
-                    weight: short(column(1)),
+                    start: zero,
+                    weight: column(1),
                 },
-                Cells {
+                Weighed {
                     cost: column(2),
-                    weight: short(column(3)),
+                    start: zero,
+                    weight: column(3),
                 },
             );
             // SAFETY: as above.
-            let (less, decided) = unsafe { cross(a, b) };
-            // SAFETY: as above.
-            let (less, decided) =
-                unsafe { (_mm256_movemask_ps(less), _mm256_movemask_ps(decided)) };
+            let (less, open, exact) = unsafe {
+                let (less, open) = cross(a, b);
+                let exact = exact_less(a, b);
+                (
+                    _mm256_movemask_ps(less),
+                    _mm256_movemask_ps(open),
+                    _mm256_movemask_ps(exact),
+                )
+            };
             for (t, &[a, la, b, lb]) in chunk.iter().enumerate() {
-                let got = (decided >> t & 1 == 1).then_some(less >> t & 1 == 1);
+                let got = (open >> t & 1 == 0).then_some(less >> t & 1 == 1);
                 assert_eq!(got, cross_rule(a, la, b, lb), "{a} / {la} < {b} / {lb}");
+                assert_eq!(exact >> t & 1 == 1, exact_rule(a, la, b, lb));
             }
         }
     }

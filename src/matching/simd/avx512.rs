@@ -11,7 +11,6 @@
 
 use std::arch::x86_64::*;
 
-use super::decide::UNDECIDED_UP_TO;
 use super::{FRONT, Workspace};
 
 const W: usize = super::MAX_LANES;
@@ -44,12 +43,10 @@ const FUSED_DIMS: usize = 3;
 /// block's columns short (measured against four).
 const PASS: usize = 2;
 
-/// Columns of the session frames given by `queries` (one per entry of `ends`); see the
-/// module doc. Weights make the recurrence independent of the frames' indices.
-/// With `fast`, comparisons are decided without dividing where [`super::decide`]
-/// allows it (the caller has checked the data).
+/// Columns of the session frames given by `queries` (one per entry of `ends`), the
+/// first of them session frame `frame`; see the module doc.
 #[target_feature(enable = "avx512f")]
-pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], fast: bool) {
+pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)], frame: usize) {
     let frames = ends.len();
     let fused = ws.dims <= FUSED_DIMS;
     let shape = if fused {
@@ -62,33 +59,26 @@ pub(super) fn sweep(ws: &mut Workspace, queries: &[f32], ends: &mut [(f32, f32)]
     }
     // Instances for the common dimensions keep the frames' values in registers.
     if fused {
-        return match (frames, ws.dims, fast) {
-            (1, 1, true) => sweep_n::<1, 1, true>(ws, queries, 0, ends),
-            (1, 2, true) => sweep_n::<1, 2, true>(ws, queries, 0, ends),
-            (1, _, true) => sweep_n::<1, 3, true>(ws, queries, 0, ends),
-            (1, 1, false) => sweep_n::<1, 1, false>(ws, queries, 0, ends),
-            (1, 2, false) => sweep_n::<1, 2, false>(ws, queries, 0, ends),
-            (1, _, false) => sweep_n::<1, 3, false>(ws, queries, 0, ends),
-            (_, 1, true) => sweep_n::<PASS, 1, true>(ws, queries, 0, ends),
-            (_, 2, true) => sweep_n::<PASS, 2, true>(ws, queries, 0, ends),
-            (_, _, true) => sweep_n::<PASS, 3, true>(ws, queries, 0, ends),
-            (_, 1, false) => sweep_n::<PASS, 1, false>(ws, queries, 0, ends),
-            (_, 2, false) => sweep_n::<PASS, 2, false>(ws, queries, 0, ends),
-            (_, _, false) => sweep_n::<PASS, 3, false>(ws, queries, 0, ends),
+        return match (frames, ws.dims) {
+            (1, 1) => sweep_n::<1, 1>(ws, queries, 0, ends, frame),
+            (1, 2) => sweep_n::<1, 2>(ws, queries, 0, ends, frame),
+            (1, _) => sweep_n::<1, 3>(ws, queries, 0, ends, frame),
+            (_, 1) => sweep_n::<PASS, 1>(ws, queries, 0, ends, frame),
+            (_, 2) => sweep_n::<PASS, 2>(ws, queries, 0, ends, frame),
+            (_, _) => sweep_n::<PASS, 3>(ws, queries, 0, ends, frame),
         };
     }
     local_cost_tile(ws, queries, frames);
     let pass = frames.min(PASS);
     for (first, ends) in ends.chunks_exact_mut(pass).enumerate() {
-        if first > 0 {
-            ws.advance(pass);
-        }
         let first = first * pass;
-        match (pass, fast) {
-            (1, true) => sweep_n::<1, 0, true>(ws, queries, first, ends),
-            (1, false) => sweep_n::<1, 0, false>(ws, queries, first, ends),
-            (_, true) => sweep_n::<PASS, 0, true>(ws, queries, first, ends),
-            (_, false) => sweep_n::<PASS, 0, false>(ws, queries, first, ends),
+        if first > 0 {
+            ws.advance(pass, frame + first - 1);
+        }
+        if pass == 1 {
+            sweep_n::<1, 0>(ws, queries, first, ends, frame + first);
+        } else {
+            sweep_n::<PASS, 0>(ws, queries, first, ends, frame + first);
         }
     }
 }
@@ -220,29 +210,26 @@ unsafe fn local_costs<const F: usize, const D: usize, const B: usize>(
     }
 }
 
-/// One column's block: its costs and onward weights (path weight + 2,
-/// `ColumnState::onward`).
-///
-/// Also a candidate for a cell, whose `weight` is then the candidate's path weight
-/// for diag and one less for the long steps (their predecessor's onward weight), as
-/// [`choose`] takes them.
+/// One column's block, or a cell's candidates: costs and starts.
 #[derive(Clone, Copy)]
 struct Cells {
     cost: __m512,
-    weight: __m512,
+    start: __m512,
 }
 
-/// The columns of `F` session frames (1 or 2), the call's frames `first..`. With
+/// The columns of `F` session frames (1 or 2), the call's frames `first..`, the
+/// first of them session frame `frame`. With
 /// `D` = 0 their local costs are in the tile; otherwise `D` is the dimension count
 /// and they are computed here, block by block (computing them a block ahead, or
 /// into the tile, measured slower at D = 3).
 #[target_feature(enable = "avx512f")]
 #[inline(never)]
-fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
+fn sweep_n<const F: usize, const D: usize>(
     ws: &mut Workspace,
     queries: &[f32],
     first: usize,
     ends: &mut [(f32, f32)],
+    frame: usize,
 ) {
     const { assert!(F == 1 || F == 2) };
     let Workspace {
@@ -279,14 +266,14 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
     let two = _mm512_set1_ps(2.0);
     let inf = _mm512_set1_ps(f32::INFINITY);
 
-    // The block before block 0 as seen by a column of the group: its last two lanes
-    // are the padding frames -2 and -1, a free start (cost 0, weight 0, kept as
-    // 0 + 2) after the unreachable frame -2.
-    let pad_block = Cells {
+    // The block before block 0 as seen by each column of the group: its last two
+    // lanes are the padding frames -2 and -1, a free start at the next session
+    // frame (cost 0) after the unreachable frame -2.
+    let pad_block = |f: usize| Cells {
         cost: _mm512_mask_mov_ps(inf, 1 << 15, _mm512_setzero_ps()),
-        weight: two,
+        start: _mm512_set1_ps((frame + f + 1) as f32),
     };
-    let mut before = [pad_block; F];
+    let mut before: [Cells; F] = std::array::from_fn(pad_block);
     // The local costs of the block before, for each column (padding is infinite).
     let mut locals_before = [inf; F];
 
@@ -315,18 +302,18 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let load = |v: &[f32], back: usize| _mm512_loadu_ps(v.as_ptr().add(x0 - back));
             let mut up_left = Cells {
                 cost: load(&prev.cost, 1),
-                weight: load(&prev.onward, 1),
+                start: load(&prev.start, 1),
             };
             let mut up_left2 = Cells {
                 cost: load(&prev.cost, 2),
-                weight: load(&prev.onward, 2),
+                start: load(&prev.start, 2),
             };
             let mut up2_left = Cells {
                 cost: load(&prev2.cost, 1),
-                weight: load(&prev2.onward, 1),
+                start: load(&prev2.start, 1),
             };
             let mut local_up = load(&prev.local, 0);
-            let mut cells = [pad_block; F];
+            let mut cells = before;
             // One column of the group; a macro so that `f` is a constant and the
             // arrays above stay in registers.
             macro_rules! column {
@@ -353,24 +340,24 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
                     // c + 2 d in one rounding, as the scalar's c + 2.0 * d (doubling is
                     // exact).
                     let plus_twice = |c: __m512, d: __m512| _mm512_fmadd_ps(two, d, c);
-                    // Candidate weights w + 2 (diag, the onward weight) and w + 3 (the
-                    // others, given as w + 2).
                     let diag = Cells {
                         cost: plus_twice(up_left.cost, d),
-                        weight: up_left.weight,
+                        start: up_left.start,
                     };
                     let long_session = Cells {
                         cost: _mm512_add_ps(plus_twice(up2_left.cost, local_up), d),
-                        weight: up2_left.weight,
+                        start: up2_left.start,
                     };
                     let long_reference = Cells {
                         cost: _mm512_add_ps(plus_twice(up_left2.cost, local_left), d),
-                        weight: up_left2.weight,
+                        start: up_left2.start,
                     };
-                    cells[f] = choose::<FAST>(diag, long_session, long_reference, care);
+                    // Path weights (i + 1) - s + (j + 1) at lane t: (i + j0 + 2 + t) - s.
+                    let weight_base = (frame + f + j0 + 2) as f32;
+                    cells[f] = choose(diag, long_session, long_reference, care, weight_base);
                     if b == end_block {
-                        let (cost, onward) = (cells[f].cost, cells[f].weight);
-                        ends[f] = (lane(cost, end_lane), lane(onward, end_lane) - 2.0);
+                        let (cost, start) = (cells[f].cost, cells[f].start);
+                        ends[f] = (lane(cost, end_lane), lane(start, end_lane));
                     }
                 }};
             }
@@ -383,11 +370,11 @@ fn sweep_n<const F: usize, const D: usize, const FAST: bool>(
             let store = |v: &mut [f32], x: __m512| _mm512_storeu_ps(v.as_mut_ptr().add(x0), x);
             let (c_last, c_last2) = (cells[F - 1], cells[F.saturating_sub(2)]);
             store(&mut last.cost, c_last.cost);
-            store(&mut last.onward, c_last.weight);
+            store(&mut last.start, c_last.start);
             store(&mut last.local, locals[F - 1]);
             if F > 1 {
                 store(&mut last2.cost, c_last2.cost);
-                store(&mut last2.onward, c_last2.weight);
+                store(&mut last2.start, c_last2.start);
             }
         }
     }
@@ -407,7 +394,7 @@ fn shift(cur: Cells, before: Cells, by: usize) -> Cells {
     };
     Cells {
         cost: s(cur.cost, before.cost),
-        weight: s(cur.weight, before.weight),
+        start: s(cur.start, before.start),
     }
 }
 
@@ -421,104 +408,147 @@ fn lane(v: __m512, i: usize) -> f32 {
     out.get(i).copied().unwrap_or(f32::INFINITY)
 }
 
-/// The scalar kernel's choice: diag, replaced by long session if its normalised
-/// cost is lower, replaced by long reference if lower still (strict `<`); the
-/// chosen cost and its onward weight (the candidate's weight + 2). The candidates'
-/// weights are as [`Cells`] says: diag's its own, the long steps' one less.
+/// The scalar kernel's choice (`kernel::choose_step`) in every lane, decided as
+/// [`super::decide`] says. `weight_base` + t - start is lane t's path weight.
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn choose<const FAST: bool>(
+fn choose(
     diag: Cells,
     long_session: Cells,
     long_reference: Cells,
     care: __mmask16,
+    weight_base: f32,
 ) -> Cells {
-    let one = _mm512_set1_ps(1.0);
-    let two = _mm512_set1_ps(2.0);
-    let three = _mm512_set1_ps(3.0);
-    if FAST {
-        let (less, diff) = cross(long_session, diag);
-        let best = Cells {
-            cost: _mm512_mask_blend_ps(less, diag.cost, long_session.cost),
-            weight: _mm512_mask_add_ps(diag.weight, less, long_session.weight, one),
+    let same_start = _mm512_mask_cmpeq_ps_mask(
+        _mm512_cmpeq_ps_mask(diag.start, long_session.start),
+        diag.start,
+        long_reference.start,
+    );
+    if same_start & care == care {
+        // Equal weights: the smallest cost, diag's where they tie (all the same path
+        // weight and start).
+        let best = _mm512_min_ps(long_session.cost, diag.cost);
+        return Cells {
+            cost: _mm512_min_ps(long_reference.cost, best),
+            start: diag.start,
         };
-        let (less2, diff2) = cross(long_reference, best);
-        let onward = || Cells {
-            cost: _mm512_mask_blend_ps(less2, best.cost, long_reference.cost),
-            weight: _mm512_mask_add_ps(
-                _mm512_add_ps(best.weight, two),
-                less2,
-                long_reference.weight,
-                three,
-            ),
-        };
-        // Both settled where the smaller difference, as unsigned, is beyond the
-        // bound (one test for the two).
-        let bound = _mm512_set1_epi32(UNDECIDED_UP_TO);
-        let undecided = |diff| _mm512_mask_cmple_epu32_mask(care, diff, bound);
-        if undecided(_mm512_min_epu32(diff, diff2)) == 0 {
-            return onward();
-        }
-        // An infinite candidate is never less, which settles unreachable cells (two
-        // infinite candidates, diff = 0); the rule already gives "not less" for an
-        // infinite candidate against a finite one, so `less` needs no change.
-        let finite =
-            |c: Cells| _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(c.cost, _mm512_set1_ps(f32::INFINITY));
-        if undecided(diff) & finite(long_session) | undecided(diff2) & finite(long_reference) == 0 {
-            return onward();
-        }
     }
-    let own_weight = |c: Cells| Cells {
+    choose_by_weights(diag, long_session, long_reference, care, weight_base)
+}
+
+/// [`choose`] where the starts differ: by rounded cross products, or exactly where
+/// two products are equal.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn choose_by_weights(
+    diag: Cells,
+    long_session: Cells,
+    long_reference: Cells,
+    care: __mmask16,
+    weight_base: f32,
+) -> Cells {
+    let lanes = _mm512_setr_ps(
+        0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
+    );
+    let base = _mm512_add_ps(lanes, _mm512_set1_ps(weight_base));
+    let weighed = |c: Cells| Weighed {
         cost: c.cost,
-        weight: _mm512_add_ps(c.weight, one),
+        start: c.start,
+        weight: _mm512_sub_ps(base, c.start),
     };
-    let (long_session, long_reference) = (own_weight(long_session), own_weight(long_reference));
-    let norm = |c: Cells| _mm512_div_ps(c.cost, c.weight);
-    let diag_norm = norm(diag);
-    let session_norm = norm(long_session);
-    let less = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(session_norm, diag_norm);
+    let (diag, long_session, long_reference) = (
+        weighed(diag),
+        weighed(long_session),
+        weighed(long_reference),
+    );
+    let (less, open) = cross(long_session, diag, care);
     let best = blend(less, diag, long_session);
-    let best_norm = _mm512_mask_blend_ps(less, diag_norm, session_norm);
-    let less2 = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(norm(long_reference), best_norm);
-    let best = blend(less2, best, long_reference);
-    Cells {
-        cost: best.cost,
-        weight: _mm512_add_ps(best.weight, two),
+    let (less2, open2) = cross(long_reference, best, care);
+    if open | open2 == 0 {
+        return blend(less2, best, long_reference).cells();
+    }
+    choose_exactly(diag, long_session, long_reference)
+}
+
+/// A candidate with its path weights.
+#[derive(Clone, Copy)]
+struct Weighed {
+    cost: __m512,
+    start: __m512,
+    weight: __m512,
+}
+
+impl Weighed {
+    fn cells(self) -> Cells {
+        Cells {
+            cost: self.cost,
+            start: self.start,
+        }
     }
 }
 
-/// Lanes where the long step `long` is surely less than `other` by normalised
-/// cost, and the difference of the cross products' bit patterns, which settles the
-/// comparison either way beyond [`UNDECIDED_UP_TO`] as unsigned (the rule of
-/// [`super::decide`]). `long`'s weight is one short of its own (see [`Cells`]);
-/// the product with its own weight is the multiply-add `c w + c`, which rounds the
-/// exact `c (w + 1)` once, as a multiplication by the integer w + 1 would.
+/// Lanes where `a` is less than `b` by normalised cost as far as the rounded cross
+/// products tell, and the lanes of `care` where they are equal and tell nothing.
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn cross(long: Cells, other: Cells) -> (__mmask16, __m512i) {
-    let p = _mm512_castps_si512(_mm512_mul_ps(long.cost, other.weight));
-    let q = _mm512_castps_si512(_mm512_fmadd_ps(other.cost, long.weight, other.cost));
-    let diff = _mm512_sub_epi32(q, p);
-    let less = _mm512_cmpgt_epi32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO));
-    (less, diff)
+fn cross(a: Weighed, b: Weighed, care: __mmask16) -> (__mmask16, __mmask16) {
+    let p = _mm512_mul_ps(a.cost, b.weight);
+    let q = _mm512_mul_ps(b.cost, a.weight);
+    (
+        _mm512_cmp_ps_mask::<_CMP_LT_OQ>(p, q),
+        _mm512_mask_cmp_ps_mask::<_CMP_EQ_OQ>(care, p, q),
+    )
+}
+
+/// [`choose`] by the scalar's rule in every lane, in f64. (Inlined although rare:
+/// out of line, its arguments went through the stack in every block that reached
+/// the cross products, which cost about 7 % at D = 3, measured.)
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn choose_exactly(diag: Weighed, long_session: Weighed, long_reference: Weighed) -> Cells {
+    let best = blend(exact_less(long_session, diag), diag, long_session);
+    blend(exact_less(long_reference, best), best, long_reference).cells()
+}
+
+/// `kernel::normalised_less(a, la, b, lb)` in every lane: the costs and weights
+/// widened to f64 (exactly), the products exact, compared.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn exact_less(a: Weighed, b: Weighed) -> __mmask16 {
+    let low = |v: __m512| _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+    let high = |v: __m512| {
+        _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(
+            _mm512_castps_pd(v),
+        )))
+    };
+    let less = |a_cost, a_weight, b_cost, b_weight| {
+        _mm512_cmp_pd_mask::<_CMP_LT_OQ>(
+            _mm512_mul_pd(a_cost, b_weight),
+            _mm512_mul_pd(b_cost, a_weight),
+        )
+    };
+    let less_low = less(low(a.cost), low(a.weight), low(b.cost), low(b.weight));
+    let less_high = less(high(a.cost), high(a.weight), high(b.cost), high(b.weight));
+    __mmask16::from(less_low) | __mmask16::from(less_high) << 8
 }
 
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn blend(take: __mmask16, keep: Cells, new: Cells) -> Cells {
-    Cells {
+fn blend(take: __mmask16, keep: Weighed, new: Weighed) -> Weighed {
+    Weighed {
         cost: _mm512_mask_blend_ps(take, keep.cost, new.cost),
+        start: _mm512_mask_blend_ps(take, keep.start, new.start),
         weight: _mm512_mask_blend_ps(take, keep.weight, new.weight),
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::decide::tests::{cross_rule, near_ties};
+    use super::super::decide::tests::{cross_rule, exact_rule, near_ties};
     use super::*;
 
     #[test]
-    fn the_vector_rule_is_the_scalar_rule() {
+    fn the_vector_tests_are_the_scalar_rule() {
         if !std::arch::is_x86_feature_detected!("avx512f") {
             return;
         }
@@ -528,26 +558,26 @@ mod tests {
                 // SAFETY: `v` holds W floats.
                 unsafe { _mm512_loadu_ps(v.as_ptr()) }
             };
-            // (A long step's weight is given one short.)
+            // SAFETY (the intrinsics): the CPU has AVX-512F (checked above).
+            let zero = unsafe { _mm512_setzero_ps() };
             let (a, b) = (
-                Cells {
+                Weighed {
                     cost: column(0),
-                    // SAFETY: the CPU has AVX-512F (checked above).
-                    weight: unsafe { _mm512_sub_ps(column(1), _mm512_set1_ps(1.0)) },
+                    start: zero,
+                    weight: column(1),
                 },
-                Cells {
+                Weighed {
                     cost: column(2),
+                    start: zero,
                     weight: column(3),
                 },
             );
-            // SAFETY: the CPU has AVX-512F (checked above).
-            let (less, diff) = unsafe { cross(a, b) };
             // SAFETY: as above.
-            let decided =
-                unsafe { _mm512_cmpgt_epu32_mask(diff, _mm512_set1_epi32(UNDECIDED_UP_TO)) };
+            let ((less, open), exact) = unsafe { (cross(a, b, u16::MAX), exact_less(a, b)) };
             for (t, &[a, la, b, lb]) in chunk.iter().enumerate() {
-                let got = (decided >> t & 1 == 1).then_some(less >> t & 1 == 1);
+                let got = (open >> t & 1 == 0).then_some(less >> t & 1 == 1);
                 assert_eq!(got, cross_rule(a, la, b, lb), "{a} / {la} < {b} / {lb}");
+                assert_eq!(exact >> t & 1 == 1, exact_rule(a, la, b, lb));
             }
         }
     }

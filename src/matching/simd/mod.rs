@@ -9,16 +9,16 @@
 //! `r_k (-2 s_k)` for k = 0..D in order with fused multiply-adds (fused on every
 //! path, so rounded once each, as the scalar `mul_add`), and the costs stored are
 //! the same sums; the three-way choice between diag, long session and long
-//! reference uses the same strict `<` on the same divisions, decided either by
-//! dividing or by the division-free test of the `decide` module where that test
-//! provably agrees.
+//! reference makes the scalar's exact comparisons, decided as the `decide` module
+//! says: by cost alone where the three candidates share their start (most blocks),
+//! by rounded cross products where those provably agree, and lane by lane with the
+//! scalar's own rule where they do not.
 //!
 //! Working state differs from the scalar kernel's columns only in representation,
-//! never in value: each cell keeps its path weight instead of its start (see
-//! `Workspace`), c + 2 d is one fused multiply-add (the same rounding, doubling
-//! being exact), and the arrays are padded to whole vectors so that no scalar
-//! remainder loop is needed (lanes past the reference's end compute values that no
-//! real lane ever reads). Several session frames share one sweep over the reference
+//! never in value: starts are kept as exact integers in f32, c + 2 d is one fused
+//! multiply-add (the same rounding, doubling being exact), and the arrays are
+//! padded to whole vectors so that no scalar remainder loop is needed (lanes past
+//! the reference's end compute values that no real lane ever reads). Several session frames share one sweep over the reference
 //! where the path supports it, so the working arrays are streamed less often.
 
 use std::sync::OnceLock;
@@ -117,37 +117,36 @@ pub fn subsequence_with(
     if !path.is_available() || !vector_paths_apply(reference, session) {
         return kernel::subsequence_scalar(reference, session);
     }
-    #[cfg(target_arch = "x86_64")]
-    let fast = decide::division_free_applies(reference, session);
     match path {
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx512 => run(
             reference,
             session,
             avx512::group(reference.dims),
-            |ws, queries, ends| {
+            |ws, queries, ends, i| {
                 // SAFETY: the CPU has AVX-512F (checked by `is_available`).
-                unsafe { avx512::sweep(ws, queries, ends, fast) }
+                unsafe { avx512::sweep(ws, queries, ends, i) }
             },
         ),
         #[cfg(target_arch = "x86_64")]
-        KernelPath::Avx2 => run(reference, session, avx2::GROUP, |ws, queries, ends| {
+        KernelPath::Avx2 => run(reference, session, avx2::GROUP, |ws, queries, ends, i| {
             // SAFETY: the CPU has AVX2 and FMA (checked by `is_available`).
-            unsafe { avx2::sweep(ws, queries, ends, fast) }
+            unsafe { avx2::sweep(ws, queries, ends, i) }
         }),
         #[cfg(target_arch = "aarch64")]
-        KernelPath::Neon => run(reference, session, neon::GROUP, |ws, queries, ends| {
+        KernelPath::Neon => run(reference, session, neon::GROUP, |ws, queries, ends, i| {
             // SAFETY: Advanced SIMD is baseline on aarch64.
-            unsafe { neon::sweep(ws, queries, ends) }
+            unsafe { neon::sweep(ws, queries, ends, i) }
         }),
         _ => kernel::subsequence_scalar(reference, session),
     }
 }
 
 /// Whether the vector paths can compute this problem: matching non-empty shapes,
-/// and every path weight `(i + 1) - s + (j + 1)` (padding lanes included) an exact
-/// integer in f32, so that building it by adding 2 or 3 per step gives the scalar's
-/// value. A session longer than 38 hours at 120 Hz goes to the scalar path.
+/// and every start and path weight `(i + 1) - s + (j + 1)` (padding lanes
+/// included) an exact integer in f32, so that the weights the vector paths form
+/// from the starts are the scalar's. A session longer than 38 hours at 120 Hz goes
+/// to the scalar path.
 fn vector_paths_apply(reference: &Reference, session: Series<'_>) -> bool {
     const EXACT: usize = 1 << 24;
     let (m, dims) = (reference.frames, reference.dims);
@@ -161,12 +160,6 @@ fn vector_paths_apply(reference: &Reference, session: Series<'_>) -> bool {
 }
 
 /// The working columns of the vector paths, for one reference.
-///
-/// Where the scalar columns keep the start s of each cell's path, these keep its
-/// weight w = (i + 1) - s + (j + 1), an exact integer in f32 (stored as w + 2, see
-/// [`ColumnState::onward`]): the candidate weights at (i, j) are then w + 2 (diag,
-/// from (i-1, j-1)) and w + 3 (from (i-2, j-1) and (i-1, j-2)), the same numbers
-/// the scalar code computes from the starts, and the sweep needs no frame index.
 struct Workspace {
     m: usize,
     dims: usize,
@@ -194,11 +187,8 @@ struct Workspace {
 
 struct ColumnState {
     cost: Lines,
-    /// The cell's path weight + 2: a diag successor's candidate weight, one less
-    /// than a long session or long reference successor's. (Stored so because the
-    /// AVX-512 sweep then adds no weight for diag, and folds the long steps' + 1
-    /// into the multiply-adds of its comparisons.)
-    onward: Lines,
+    /// The first session frame of the cell's path, an exact integer.
+    start: Lines,
     /// The local cost.
     local: Lines,
 }
@@ -207,21 +197,19 @@ impl ColumnState {
     fn new(len: usize) -> Self {
         ColumnState {
             cost: Lines::filled(len, f32::INFINITY),
-            onward: Lines::filled(len, 2.0),
+            start: Lines::filled(len, 0.0),
             local: Lines::filled(len, f32::INFINITY),
         }
     }
 
-    /// The padding entries of a column seen from the next one: reference frame -1
-    /// is a free start at the next session frame, weight 0; frame -2 is never
-    /// reachable (its onward weight only has to keep the candidate weights made of it
-    /// positive).
-    fn set_free_start(&mut self) {
+    /// The padding entries, as the scalar's: reference frame -1 is a free start at
+    /// session frame `start` (the frame after this column's), frame -2 is never
+    /// reachable.
+    fn set_free_start(&mut self, start: usize) {
         let (minus_two, minus_one) = (FRONT - 2, FRONT - 1);
         self.cost[minus_two] = f32::INFINITY;
         self.cost[minus_one] = 0.0;
-        self.onward[minus_two] = 2.0;
-        self.onward[minus_one] = 2.0;
+        self.start[minus_one] = start as f32;
     }
 }
 
@@ -332,27 +320,15 @@ impl Workspace {
             tile: Lines::filled(0, f32::INFINITY),
         };
         // As `Columns::new`: column -1 offers a free start at session frame 0, column
-        // -2 nothing; every start is 0, so the weights are those of start 0.
-        ws.prev.set_free_start();
-        // (Onward weight at reference frame t = j - 1 >= -1: weight t + 1 = j + 2 for
-        // column -1, t = j - 1 + 2 for column -2; frame -2 keeps 2.)
-        for (j, (w, w2)) in ws
-            .prev
-            .onward
-            .iter_mut()
-            .zip(ws.prev2.onward.iter_mut())
-            .skip(FRONT - 1)
-            .enumerate()
-        {
-            *w = (j + 2) as f32;
-            *w2 = (j + 1) as f32;
-        }
+        // -2 nothing; every start is 0.
+        ws.prev.cost[FRONT - 1] = 0.0;
         ws
     }
 
-    /// After a sweep of `frames` session frames: its last columns become the
-    /// previous ones (with one frame, the old previous column becomes `prev2`).
-    fn advance(&mut self, frames: usize) {
+    /// After a sweep of `frames` session frames up to column `last`: its last
+    /// columns become the previous ones (with one frame, the old previous column
+    /// becomes `prev2`).
+    fn advance(&mut self, frames: usize, last: usize) {
         if frames == 1 {
             std::mem::swap(&mut self.prev2, &mut self.prev);
             std::mem::swap(&mut self.prev, &mut self.last);
@@ -361,17 +337,8 @@ impl Workspace {
             std::mem::swap(&mut self.prev, &mut self.last);
         }
         // The sweep writes reference frames only; the padding is the scalar's.
-        self.prev.set_free_start();
-        self.prev2.set_free_start();
-    }
-}
-
-/// The match ending at session frame i from the reference's last cell, as
-/// `kernel::end_match`: the weight is the scalar's `(i + 1) - s + m`, exactly.
-fn end_match(cost: f32, weight: f32, i: usize, m: usize) -> EndMatch {
-    EndMatch {
-        cost: cost / weight,
-        start: ((i + 1 + m) as u32).wrapping_sub(weight as u32),
+        self.prev.set_free_start(last + 1);
+        self.prev2.set_free_start(last);
     }
 }
 
@@ -387,16 +354,16 @@ fn write_queries(frames: &[f32], dims: usize, out: &mut Vec<f32>) {
     }
 }
 
-/// The driver of the vector paths. `sweep(ws, queries, ends)` computes the columns
-/// of consecutive session frames, given as [`write_queries`] makes them, in one
-/// sweep over the reference and writes each column's last cell (cost, weight) to
-/// `ends`; it is called with `group` frames at a time, and with single frames for
-/// the remainder.
+/// The driver of the vector paths. `sweep(ws, queries, ends, i)` computes the
+/// columns of consecutive session frames from frame i, given as [`write_queries`]
+/// makes them, in one sweep over the reference and writes each column's last cell
+/// (cost, start) to `ends`; it is called with `group` frames at a time, and with
+/// single frames for the remainder.
 fn run(
     reference: &Reference,
     session: Series<'_>,
     group: usize,
-    mut sweep: impl FnMut(&mut Workspace, &[f32], &mut [(f32, f32)]),
+    mut sweep: impl FnMut(&mut Workspace, &[f32], &mut [(f32, f32)], usize),
 ) -> Vec<EndMatch> {
     let (m, n, dims) = (reference.frames, session.frames(), session.dims);
     let mut ws = Workspace::new(reference);
@@ -413,13 +380,13 @@ fn run(
             break;
         };
         write_queries(frames, dims, &mut queries);
-        sweep(&mut ws, &queries, ends);
+        sweep(&mut ws, &queries, ends, i);
         out.extend(
             ends.iter()
                 .enumerate()
-                .map(|(f, &(cost, weight))| end_match(cost, weight, i + f, m)),
+                .map(|(f, &(cost, start))| kernel::end_match_from(cost, start as u32, i + f, m)),
         );
-        ws.advance(count);
+        ws.advance(count, i + count - 1);
         i += count;
     }
     out
