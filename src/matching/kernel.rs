@@ -97,9 +97,11 @@ pub(crate) struct Columns {
     pub cost_prev2: Vec<f32>,
     pub cost_prev: Vec<f32>,
     pub cost_cur: Vec<f32>,
-    pub start_prev2: Vec<u32>,
-    pub start_prev: Vec<u32>,
-    pub start_cur: Vec<u32>,
+    /// Each cell's path weight (i + 1 - s) + (j + 1), an exact integer in f64, which
+    /// gives its start s and, plus the step's weight, its successors' weights.
+    pub weight_prev2: Vec<f64>,
+    pub weight_prev: Vec<f64>,
+    pub weight_cur: Vec<f64>,
 }
 
 pub(crate) const PAD: usize = 2;
@@ -113,26 +115,30 @@ impl Columns {
             cost_prev2: inf.clone(),
             cost_prev: inf.clone(),
             cost_cur: inf,
-            start_prev2: vec![0; m + PAD],
-            start_prev: vec![0; m + PAD],
-            start_cur: vec![0; m + PAD],
+            weight_prev2: vec![0.0; m + PAD],
+            weight_prev: vec![0.0; m + PAD],
+            weight_cur: vec![0.0; m + PAD],
         };
-        // Column -1 offers a free start at session frame 0.
+        // Column -1 offers a free start at session frame 0. Every path starts at 0:
+        // weight j + 1 in column -1, j in column -2. The free start's weight, at
+        // frame -1, is 0 in every column, and no column writes it.
         cols.cost_prev[1] = 0.0;
-        cols.start_prev[1] = 0;
+        for j in 0..m {
+            cols.weight_prev[j + PAD] = (j + 1) as f64;
+            cols.weight_prev2[j + PAD] = j as f64;
+        }
         cols
     }
 
-    /// Makes the column just computed (for session frame i) the previous one.
-    pub fn advance(&mut self, i: usize) {
+    /// Makes the column just computed the previous one.
+    pub fn advance(&mut self) {
         std::mem::swap(&mut self.local_prev, &mut self.local_cur);
         std::mem::swap(&mut self.cost_prev2, &mut self.cost_prev);
         std::mem::swap(&mut self.cost_prev, &mut self.cost_cur);
-        std::mem::swap(&mut self.start_prev2, &mut self.start_prev);
-        std::mem::swap(&mut self.start_prev, &mut self.start_cur);
-        // A path may start fresh at the next session frame.
+        std::mem::swap(&mut self.weight_prev2, &mut self.weight_prev);
+        std::mem::swap(&mut self.weight_prev, &mut self.weight_cur);
+        // A path may start fresh at the next session frame (weight 0).
         self.cost_prev[1] = 0.0;
-        self.start_prev[1] = (i + 1) as u32;
         self.cost_prev[0] = f32::INFINITY;
     }
 }
@@ -226,58 +232,62 @@ pub(crate) fn normalised_less(a: f32, la: f64, b: f32, lb: f64) -> bool {
     f64::from(a) * lb < f64::from(b) * la
 }
 
+/// A cell's predecessor as a candidate: the cost and the weight of the path
+/// through it.
+#[derive(Clone, Copy)]
+struct Candidate {
+    cost: f32,
+    weight: f64,
+}
+
 /// The step into a cell: diag, replaced by long session if its normalised cost is
-/// lower, replaced by long reference if lower still. Each candidate is its cost
-/// and its path weight; the answer is the index of the chosen one (0 diag, 1 long
-/// session, 2 long reference). Every path decides with this rule, the vector
-/// paths lane by lane where their own test leaves a comparison open.
+/// lower, replaced by long reference if lower still. The vector paths make the same
+/// choice in vector form (see `simd::decide`).
 #[inline(always)]
-pub(crate) fn choose_step(candidates: [(f32, f64); 3]) -> usize {
-    let [diag, long_session, long_reference] = candidates;
-    let (mut best, mut at) = (diag, 0);
-    if normalised_less(long_session.0, long_session.1, best.0, best.1) {
-        (best, at) = (long_session, 1);
+fn choose_step(diag: Candidate, long_session: Candidate, long_reference: Candidate) -> Candidate {
+    let less = |a: Candidate, b: Candidate| normalised_less(a.cost, a.weight, b.cost, b.weight);
+    let mut best = diag;
+    if less(long_session, best) {
+        best = long_session;
     }
-    if normalised_less(long_reference.0, long_reference.1, best.0, best.1) {
-        at = 2;
+    if less(long_reference, best) {
+        best = long_reference;
     }
-    at
+    best
 }
 
-/// Path weight (i + 1 - s) + (j + 1) of a path from (s, -1) to (i, j).
-#[inline(always)]
-fn path_weight(i: usize, start: u32, j: usize) -> f64 {
-    (i + 1) as f64 - f64::from(start) + (j + 1) as f64
-}
-
-/// One column of the recurrence for session frame i.
-pub(crate) fn column_scalar(cols: &mut Columns, i: usize, m: usize) {
+/// One column of the recurrence (the weights make it independent of the session
+/// frame's index).
+pub(crate) fn column_scalar(cols: &mut Columns, m: usize) {
     let Columns {
         local_prev,
         local_cur,
         cost_prev2,
         cost_prev,
         cost_cur,
-        start_prev2,
-        start_prev,
-        start_cur,
+        weight_prev2,
+        weight_prev,
+        weight_cur,
     } = cols;
     for j in 0..m {
         let x = j + PAD;
         let d = local_cur[x];
-        let candidates = [
-            (cost_prev[x - 1] + 2.0 * d, start_prev[x - 1]),
-            (
-                cost_prev2[x - 1] + 2.0 * local_prev[x] + d,
-                start_prev2[x - 1],
-            ),
-            (
-                cost_prev[x - 2] + 2.0 * local_cur[x - 1] + d,
-                start_prev[x - 2],
-            ),
-        ];
-        let at = choose_step(candidates.map(|(cost, start)| (cost, path_weight(i, start, j))));
-        (cost_cur[x], start_cur[x]) = candidates[at];
+        let best = choose_step(
+            Candidate {
+                cost: cost_prev[x - 1] + 2.0 * d,
+                weight: weight_prev[x - 1] + 2.0,
+            },
+            Candidate {
+                cost: cost_prev2[x - 1] + 2.0 * local_prev[x] + d,
+                weight: weight_prev2[x - 1] + 3.0,
+            },
+            Candidate {
+                cost: cost_prev[x - 2] + 2.0 * local_cur[x - 1] + d,
+                weight: weight_prev[x - 2] + 3.0,
+            },
+        );
+        cost_cur[x] = best.cost;
+        weight_cur[x] = best.weight;
     }
 }
 
@@ -294,7 +304,9 @@ pub(crate) fn end_match_from(cost: f32, start: u32, i: usize, m: usize) -> EndMa
 /// The end-of-reference entry of the column just computed.
 pub(crate) fn end_match(cols: &Columns, i: usize, m: usize) -> EndMatch {
     let x = m - 1 + PAD;
-    end_match_from(cols.cost_cur[x], cols.start_cur[x], i, m)
+    // The weight (i + 1 - s) + m gives the start.
+    let start = ((i + 1 + m) as f64 - cols.weight_cur[x]) as u32;
+    end_match_from(cols.cost_cur[x], start, i, m)
 }
 
 /// The scalar kernel: every other path must give the same numbers.
@@ -306,7 +318,7 @@ pub(crate) fn run(
     reference: &Reference,
     session: Series<'_>,
     local_costs: impl Fn(&Reference, &[f32], &mut [f32]),
-    column: impl Fn(&mut Columns, usize, usize),
+    column: impl Fn(&mut Columns, usize),
 ) -> Vec<EndMatch> {
     let m = reference.frames;
     let n = session.frames();
@@ -323,9 +335,9 @@ pub(crate) fn run(
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         local_costs(reference, session.row(i), &mut cols.local_cur);
-        column(&mut cols, i, m);
+        column(&mut cols, m);
         out.push(end_match(&cols, i, m));
-        cols.advance(i);
+        cols.advance();
     }
     out
 }
