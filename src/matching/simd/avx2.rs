@@ -276,20 +276,8 @@ fn choose(
             start: diag.start,
         };
     }
-    choose_by_weights(diag, long_session, long_reference, care, weight_base)
-}
-
-/// [`choose`] where the starts differ: by rounded cross products, or exactly where
-/// two products are equal.
-#[target_feature(enable = "avx2,fma")]
-#[inline]
-fn choose_by_weights(
-    diag: Cells,
-    long_session: Cells,
-    long_reference: Cells,
-    care: i32,
-    weight_base: f32,
-) -> Cells {
+    // The starts differ: by rounded cross products, or exactly where two products
+    // are equal.
     let lanes = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
     let base = _mm256_add_ps(lanes, _mm256_set1_ps(weight_base));
     let weighed = |c: Cells| Weighed {

@@ -433,20 +433,8 @@ fn choose(
             start: diag.start,
         };
     }
-    choose_by_weights(diag, long_session, long_reference, care, weight_base)
-}
-
-/// [`choose`] where the starts differ: by rounded cross products, or exactly where
-/// two products are equal.
-#[target_feature(enable = "avx512f")]
-#[inline]
-fn choose_by_weights(
-    diag: Cells,
-    long_session: Cells,
-    long_reference: Cells,
-    care: __mmask16,
-    weight_base: f32,
-) -> Cells {
+    // The starts differ: by rounded cross products, or exactly where two products
+    // are equal.
     let lanes = _mm512_setr_ps(
         0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
     );
