@@ -8,7 +8,8 @@
 //!    `x < y ? x : y`, is the rule's "replace if less" (a NaN never replaces, and is
 //!    replaced by nothing). Most blocks of cells are such, once the paths into a
 //!    stretch of the reference have merged (measured: 68 % to 85 % of all the blocks
-//!    of 16 cells on the benchmark's walks, 74 % on a real session's features).
+//!    of 16 cells on the benchmark's walks, 74 % on the features of the 3-minute
+//!    workload that `furi bench-workload` writes).
 //! 2. **Rounded cross products.** Otherwise take `P = fl(a lb)` and `Q = fl(b la)`,
 //!    each rounded once to f32. Rounding is monotonic, so `a lb >= b la` gives
 //!    `P >= Q`: hence `P < Q` proves "less", and likewise `P > Q` proves "not less".

@@ -11,15 +11,17 @@
 //! the same sums; the three-way choice between diag, long session and long
 //! reference makes the scalar's exact comparisons, decided as the `decide` module
 //! says: by cost alone where the three candidates share their start (most blocks),
-//! by rounded cross products where those provably agree, and lane by lane with the
-//! scalar's own rule where they do not.
+//! by rounded cross products where those provably agree, and in f64, as the scalar
+//! does, where they do not.
 //!
 //! Working state differs from the scalar kernel's columns only in representation,
-//! never in value: starts are kept as exact integers in f32, c + 2 d is one fused
-//! multiply-add (the same rounding, doubling being exact), and the arrays are
-//! padded to whole vectors so that no scalar remainder loop is needed (lanes past
-//! the reference's end compute values that no real lane ever reads). Several session frames share one sweep over the reference
-//! where the path supports it, so the working arrays are streamed less often.
+//! never in value: each cell keeps its start (an exact integer in f32) where the
+//! scalar keeps its path weight, c + 2 d is one fused multiply-add (the same
+//! rounding, doubling being exact), and the arrays are padded to whole vectors so
+//! that no scalar remainder loop is needed (lanes past the reference's end compute
+//! values that no real lane ever reads). Several session frames share one sweep
+//! over the reference where the path supports it, so the working arrays are
+//! streamed less often.
 
 use std::sync::OnceLock;
 
