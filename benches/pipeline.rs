@@ -1,5 +1,5 @@
 //! Benchmarks of everything but the kernel (benches/kernel.rs): reading each format,
-//! the angles, a whole session's analysis, and drawing the TUI.
+//! the angles, a whole session's analysis, its report page, and drawing the TUI.
 //!
 //! Workload: a synthetic 3 min, 120 Hz, 32-marker session and three 20 s references
 //! (`furi::synth`), as the speed issue specifies; the real C3D and TRC files of
@@ -109,6 +109,44 @@ fn analysis_bench(c: &mut Criterion) {
     group.finish();
 }
 
+/// The watcher's page of the 3-minute session: every figure drawn, the HTML made and
+/// written atomically beside the report (the target: under 100 ms).
+fn page_bench(c: &mut Criterion) {
+    use furi::page::{PageInput, session_page};
+    let options = Options::default();
+    let prepared =
+        prepare_recording(Path::new("session.csv"), session(), &options).expect("session prepares");
+    let story = story(&options);
+    let report = analyze_prepared(&prepared, &story, &options, &mut |_| true).unwrap();
+    let figures = furi::skeleton::story_figures(&report, &prepared, &story);
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let target = dir.path().join("session.html");
+    let page = |report| {
+        session_page(&PageInput {
+            report,
+            options: &options,
+            figures: Ok(&figures),
+            student_page: Some("bench.student.html"),
+        })
+        .unwrap()
+    };
+    let html = page(&report);
+    eprintln!(
+        "page of the 3-minute session: {} furi found, {} bytes",
+        report.furi.iter().filter(|f| f.present).count(),
+        html.len()
+    );
+    let mut group = c.benchmark_group("page");
+    group.sample_size(20);
+    group.bench_function("session_page_3min_120hz_3x20s", |b| {
+        b.iter(|| {
+            let html = page(black_box(&report));
+            furi::report::write_atomic(&target, html.as_bytes()).unwrap();
+        })
+    });
+    group.finish();
+}
+
 fn tui_bench(c: &mut Criterion) {
     use furi::app::event::{AppEvent, WatchEvent, WatcherMode};
     use furi::app::layout::CaptureLayout;
@@ -146,5 +184,11 @@ fn tui_bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, readers_bench, analysis_bench, tui_bench);
+criterion_group!(
+    benches,
+    readers_bench,
+    analysis_bench,
+    page_bench,
+    tui_bench
+);
 criterion_main!(benches);

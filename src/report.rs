@@ -151,6 +151,16 @@ impl Report {
         serde_json::from_str(text).map_err(|e| e.to_string())
     }
 
+    /// The teacher reference of the `index`th furi: by position when the report lists
+    /// one reference per furi, else by name (a furi danced twice).
+    pub fn reference_of(&self, index: usize) -> Option<&ReferenceInfo> {
+        let furi = self.furi.get(index)?;
+        let refs = &self.story.references;
+        refs.get(index)
+            .filter(|r| refs.len() == self.furi.len() && r.name == furi.name)
+            .or_else(|| refs.iter().find(|r| r.name == furi.name))
+    }
+
     /// The furi table as CSV (one row per furi).
     pub fn furi_csv(&self) -> String {
         let mut out = String::from(
@@ -184,6 +194,21 @@ fn csv_field(text: &str) -> String {
     }
 }
 
+/// A file a report names, found again from wherever furi runs now. A report records
+/// paths as they were given when it was made, relative to the working folder of that
+/// run; so the file's name is looked for first in each of `folders` (the folders
+/// the caller knows hold it: a story's teacher folder, say), and only then the path
+/// as recorded. None when it is in none of them.
+pub fn locate(recorded: &str, folders: &[&Path]) -> Option<std::path::PathBuf> {
+    let recorded = Path::new(recorded);
+    let name = recorded.file_name()?;
+    folders
+        .iter()
+        .map(|dir| dir.join(name))
+        .chain(std::iter::once(recorded.to_path_buf()))
+        .find(|p| p.is_file())
+}
+
 /// Writes a file atomically: a temporary file in the same folder, synced, then renamed
 /// over the target, so a crash leaves the old file or the new one, never half of one.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
@@ -215,6 +240,28 @@ mod tests {
         let status = std::fs::read_to_string("/proc/self/status").unwrap();
         let line = status.lines().find(|l| l.starts_with("Umask:")).unwrap();
         u32::from_str_radix(line["Umask:".len()..].trim(), 8).unwrap()
+    }
+
+    #[test]
+    fn a_recorded_path_is_found_again_from_another_working_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let story = dir.path().join("capture/teacher/sakura");
+        std::fs::create_dir_all(&story).unwrap();
+        std::fs::write(story.join("01_hiraki.csv"), "x").unwrap();
+        // Recorded relative to a working folder that is not this one.
+        let recorded = "capture/teacher/sakura/01_hiraki.csv";
+        assert_eq!(locate(recorded, &[]), None);
+        assert_eq!(
+            locate(recorded, &[Path::new("/nowhere"), &story]),
+            Some(story.join("01_hiraki.csv"))
+        );
+        // An absolute path that still holds is taken as it is.
+        let absolute = story.join("01_hiraki.csv");
+        assert_eq!(
+            locate(absolute.to_str().unwrap(), &[]),
+            Some(absolute.clone())
+        );
+        assert_eq!(locate("", &[&story]), None);
     }
 
     #[cfg(target_os = "linux")]

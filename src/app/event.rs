@@ -5,8 +5,6 @@
 use super::layout::{CaptureLayout, ReportPaths};
 use super::stamp::FileStamp;
 use crate::analysis::Options;
-use crate::body_frame::BodyPos;
-use crate::marker_set::Role;
 use crate::report::Report;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -112,23 +110,43 @@ pub struct AnalyseJob {
     pub layout: CaptureLayout,
 }
 
-/// Writing a report again after it failed (read-only folder, full disk).
+/// A session file and how it is read, to find the poses of its report's furi again
+/// (the session's and the teacher's files are read on the light lane).
+#[derive(Clone, Debug)]
+pub struct PoseSource {
+    pub session: PathBuf,
+    pub options: Arc<Options>,
+    pub config_generation: u64,
+    pub layout: CaptureLayout,
+}
+
+/// Writing a report again after it failed (read-only folder, full disk): its JSON,
+/// CSV and page, the page's poses read again from `source`.
 #[derive(Clone, Debug)]
 pub struct WriteJob {
     pub id: JobId,
     pub report: Arc<Report>,
     pub paths: ReportPaths,
+    pub source: PoseSource,
 }
 
 /// The stick-figure poses of a session's furi.
 #[derive(Clone, Debug)]
 pub struct FigureJob {
     pub id: JobId,
-    pub session: PathBuf,
     pub report: Arc<Report>,
-    pub options: Arc<Options>,
-    pub config_generation: u64,
-    pub layout: CaptureLayout,
+    pub source: PoseSource,
+}
+
+/// Writing a session's page (the operator asked), with the poses already found or,
+/// when None, found again from `source`.
+#[derive(Clone, Debug)]
+pub struct PageJob {
+    pub id: JobId,
+    pub report: Arc<Report>,
+    pub paths: ReportPaths,
+    pub source: PoseSource,
+    pub figures: Option<Arc<SessionFigures>>,
 }
 
 /// What the model asks the runtime to do.
@@ -138,23 +156,10 @@ pub enum Effect {
     Cancel(JobId),
     Write(WriteJob),
     Figures(FigureJob),
+    Page(PageJob),
 }
 
-/// The body at one point of a furi, corrected body frame (mm, x left, y up, z front).
-pub type Pose = [BodyPos; Role::COUNT];
-
-/// Student and teacher poses at each trace point of one furi.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct FuriFigure {
-    pub student: Vec<Pose>,
-    pub teacher: Vec<Pose>,
-}
-
-/// The poses of every furi of a session (None for an absent furi).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SessionFigures {
-    pub furi: Vec<Option<FuriFigure>>,
-}
+pub use crate::skeleton::{FuriFigure, Pose, SessionFigures};
 
 #[derive(Clone, Debug)]
 pub enum Outcome {
@@ -191,6 +196,12 @@ pub enum WorkerEvent {
     Figures {
         job: JobId,
         result: Result<Arc<SessionFigures>, String>,
+    },
+    /// A session's page was written (at `path`), or why not.
+    PageWritten {
+        job: JobId,
+        path: PathBuf,
+        error: Option<String>,
     },
 }
 

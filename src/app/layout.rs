@@ -6,7 +6,8 @@
 //! DIR/teacher/<story>/...          the teacher's furi of each story
 //! DIR/sessions/<story>/.../<file>  sessions of a story
 //! DIR/sessions/<file>              a session of unknown story (analysed against every story)
-//! DIR/reports/<story>/.../<stem>.json, .csv   written by furi, nothing else is
+//! DIR/reports/<story>/.../<stem>.json, .csv, .html   written by furi, nothing else is
+//! DIR/reports/<story>/<student>.student.html     all takes of one student
 //! ```
 
 use std::path::{Component, Path, PathBuf};
@@ -145,14 +146,35 @@ impl CaptureLayout {
         ReportPaths {
             json: dir.join(format!("{stem}.json")),
             csv: dir.join(format!("{stem}.csv")),
+            html: dir.join(format!("{stem}.html")),
         }
+    }
+
+    /// Where a story's reports go: `reports/<story>/`.
+    pub fn story_reports_dir(&self, story: &str) -> PathBuf {
+        self.reports_dir().join(story)
+    }
+
+    /// The page of all takes of one student of a story:
+    /// `reports/<story>/<student>.student.html` (see [`crate::students`]).
+    pub fn student_page(&self, story: &str, student: &str) -> PathBuf {
+        self.story_reports_dir(story).join(format!(
+            "{}.{STUDENT_PAGE_SUFFIX}",
+            crate::students::page_stem(student)
+        ))
     }
 }
 
+/// How a student's page ends, after the student's name.
+pub const STUDENT_PAGE_SUFFIX: &str = "student.html";
+
+/// The files of one session's report.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ReportPaths {
     pub json: PathBuf,
     pub csv: PathBuf,
+    /// The session's page.
+    pub html: PathBuf,
 }
 
 #[cfg(test)]
@@ -204,6 +226,11 @@ mod tests {
         let p = l.report_paths(Path::new("/cap/sessions/s1/day2/take1.csv"), "s1");
         assert_eq!(p.json, PathBuf::from("/cap/reports/s1/day2/take1.json"));
         assert_eq!(p.csv, PathBuf::from("/cap/reports/s1/day2/take1.csv"));
+        assert_eq!(p.html, PathBuf::from("/cap/reports/s1/day2/take1.html"));
+        assert_eq!(
+            l.student_page("s1", "anna"),
+            PathBuf::from("/cap/reports/s1/anna.student.html")
+        );
         let loose = l.report_paths(Path::new("/cap/sessions/take9.c3d"), "s2");
         assert_eq!(loose.json, PathBuf::from("/cap/reports/s2/take9.json"));
     }

@@ -9,6 +9,7 @@ pub mod forced_panic;
 pub mod gate;
 pub mod layout;
 pub mod logging;
+pub mod pages;
 pub mod runtime;
 pub mod sessions;
 pub mod stamp;

@@ -3,9 +3,9 @@
 //! cancel) go out. The TUI and the headless runner both drive it.
 
 use super::event::{
-    AnalyseJob, Effect, JobId, Outcome, StoryRef, WatchEvent, WorkerEvent, WriteJob,
+    AnalyseJob, Effect, JobId, Outcome, PoseSource, StoryRef, WatchEvent, WorkerEvent, WriteJob,
 };
-use super::layout::CaptureLayout;
+use super::layout::{CaptureLayout, ReportPaths};
 use super::stamp::FileStamp;
 use crate::analysis::Options;
 use crate::report::Report;
@@ -350,7 +350,7 @@ impl Sessions {
                     };
                 }
             }
-            WorkerEvent::Figures { .. } => {}
+            WorkerEvent::Figures { .. } | WorkerEvent::PageWritten { .. } => {}
         }
         Vec::new()
     }
@@ -375,6 +375,7 @@ impl Sessions {
         let mut out = Vec::new();
         for path in due {
             let id = self.new_job_id();
+            let source = self.pose_source(&path);
             let layout = self.layout.clone();
             let Some(row) = self.rows.get_mut(&path) else {
                 continue;
@@ -391,9 +392,28 @@ impl Sessions {
                 id,
                 paths: layout.report_paths(&path, &story),
                 report,
+                source,
             }));
         }
         out
+    }
+
+    /// Where the poses of a session's report are read from: its file, with the
+    /// options in effect.
+    pub fn pose_source(&self, session: &Path) -> PoseSource {
+        PoseSource {
+            session: session.to_path_buf(),
+            options: self.options.clone(),
+            config_generation: self.config_generation,
+            layout: self.layout.clone(),
+        }
+    }
+
+    /// Where a session's report files go: under the story of its folder, else the
+    /// one its report matched.
+    pub fn report_paths(&self, session: &Session, report: &Report) -> ReportPaths {
+        let story = session.story().unwrap_or(&report.story.name);
+        self.layout.report_paths(&session.path, story)
     }
 
     /// When `tick` has something to do next.

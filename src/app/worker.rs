@@ -1,21 +1,23 @@
 //! The worker threads: analysis of sessions (one at a time, off the UI thread, with
-//! progress and cancel), and a light lane for report-write retries and the stick
-//! figure's poses, so that those never wait behind a long analysis.
+//! progress and cancel; the session's page is drawn there from the recordings the
+//! analysis has in memory), and a light lane for report-write retries, the stick
+//! figure's poses and pages asked for, so that those never wait behind a long
+//! analysis.
 //!
 //! A job that panics is reported as an error on its session; the thread goes on.
 
 use super::event::{
-    AnalyseJob, AppEvent, Effect, FigureJob, FuriFigure, JobId, Outcome, Pose, SessionFigures,
+    AnalyseJob, AppEvent, Effect, FigureJob, JobId, Outcome, PageJob, PoseSource, SessionFigures,
     StoryRef, WorkerEvent, WriteJob,
 };
 use super::gate::WorkerGate;
 use super::layout::{CaptureLayout, ReportPaths};
+use super::pages;
 use super::stamp::FileStamp;
 use crate::analysis::{self, Options, PreparedRecording};
-use crate::body_frame::BodyPos;
 use crate::error::{AnalysisError, Error};
-use crate::marker_set::Role;
 use crate::report::{self, Report};
+use crate::skeleton;
 use crate::story::{self, Story};
 use std::collections::HashMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -32,6 +34,7 @@ enum Job {
     Analyse(AnalyseJob, Arc<AtomicBool>),
     Write(WriteJob),
     Figures(FigureJob),
+    Page(PageJob),
 }
 
 /// The two lanes and the cancel flags of the jobs in flight.
@@ -85,6 +88,7 @@ impl Workers {
             }
             Effect::Write(job) => send(&self.light, Job::Write(job)),
             Effect::Figures(job) => send(&self.light, Job::Figures(job)),
+            Effect::Page(job) => send(&self.light, Job::Page(job)),
         }
     }
 
@@ -152,6 +156,7 @@ fn job_id(job: &Job) -> JobId {
         Job::Analyse(j, _) => j.id,
         Job::Write(j) => j.id,
         Job::Figures(j) => j.id,
+        Job::Page(j) => j.id,
     }
 }
 
@@ -188,11 +193,16 @@ impl Lane {
             }
             Job::Write(job) => WorkerEvent::Written {
                 job: job.id,
-                error: write_report(&job.report, &job.paths).err(),
+                error: self.rewrite(&job).err(),
             },
             Job::Figures(job) => WorkerEvent::Figures {
                 job: job.id,
-                result: self.figures(&job).map(Arc::new),
+                result: self.figures(&job.report, &job.source).map(Arc::new),
+            },
+            Job::Page(job) => WorkerEvent::PageWritten {
+                job: job.id,
+                path: job.paths.html.clone(),
+                error: self.page(&job).err(),
             },
         };
         let _ = events.send(AppEvent::Worker(event));
@@ -254,8 +264,10 @@ impl Lane {
         };
         super::forced_panic::in_worker(&job.session);
         let n = job.stories.len().max(1);
-        let mut best: Option<(String, Report)> = None;
+        let mut best: Option<(String, Report, Arc<Story>)> = None;
         let mut errors: Vec<String> = Vec::new();
+        // Read and prepared once for every story; kept for the page's stick figures.
+        let mut session: Option<Result<PreparedRecording, String>> = None;
         for (i, story_ref) in job.stories.iter().enumerate() {
             let story = match self.story(story_ref, &job.options, &job.layout) {
                 Ok(s) => s,
@@ -276,13 +288,37 @@ impl Lane {
                 }
                 !cancel.load(Ordering::Relaxed)
             };
-            match analysis::analyze_session(&job.session, &story, &job.options, &mut progress) {
+            if !progress(0.0) {
+                return Outcome::Cancelled;
+            }
+            let prepared = session.get_or_insert_with(|| {
+                analysis::prepare(&job.session, &job.options)
+                    .map_err(|e| describe(&e, &job.layout, Some(&job.session)))
+            });
+            let prepared = match prepared {
+                Ok(p) => &*p,
+                Err(line) => {
+                    if cancel.load(Ordering::Relaxed) {
+                        return Outcome::Cancelled;
+                    }
+                    errors.push(if n > 1 {
+                        format!("{}: {line}", story_ref.name)
+                    } else {
+                        line.clone()
+                    });
+                    continue;
+                }
+            };
+            if !progress(0.1) {
+                return Outcome::Cancelled;
+            }
+            match analysis::analyze_prepared(prepared, &story, &job.options, &mut progress) {
                 Ok(report) => {
                     let better = best
                         .as_ref()
-                        .is_none_or(|(_, b)| report.summary.score > b.summary.score);
+                        .is_none_or(|(_, b, _)| report.summary.score > b.summary.score);
                     if better {
-                        best = Some((story_ref.name.clone(), report));
+                        best = Some((story_ref.name.clone(), report, story.clone()));
                     }
                 }
                 Err(Error::Analysis {
@@ -305,7 +341,7 @@ impl Lane {
         if cancel.load(Ordering::Relaxed) {
             return Outcome::Cancelled;
         }
-        let Some((story, mut report)) = best else {
+        let (Some((story_name, mut report, story)), Some(Ok(session))) = (best, session) else {
             return Outcome::Failed(if errors.is_empty() {
                 "no story to analyse against".into()
             } else {
@@ -320,113 +356,111 @@ impl Lane {
         }
         // The stamp taken before reading, so the report is current exactly for that content.
         before.record_in(&mut report);
-        let paths = job.layout.report_paths(&job.session, &story);
-        let write_error = write_report(&report, &paths).err();
+        let paths = job.layout.report_paths(&job.session, &story_name);
+        let figures = skeleton::story_figures(&report, &session, &story);
+        drop(session);
+        let write_error =
+            pages::session_page(&report, &job.options, Ok(&figures), &job.layout, &paths)
+                .and_then(|page| write_all(&report, &paths, &page, &job.layout))
+                .err();
         if let Some(e) = &write_error {
             log::warn!("{}: {e}", job.layout.display(&paths.json));
         }
         Outcome::Analysed {
             report: Arc::new(report),
-            story,
+            story: story_name,
             write_error,
         }
     }
 
-    fn teacher(&mut self, file: &Path, job: &FigureJob) -> Result<Arc<PreparedRecording>, String> {
+    fn teacher(
+        &mut self,
+        file: &Path,
+        source: &PoseSource,
+    ) -> Result<Arc<PreparedRecording>, String> {
         let key = (
             file.to_path_buf(),
             FileStamp::of_path(file).ok(),
-            job.config_generation,
+            source.config_generation,
         );
         if let Some(p) = self.teachers.get(&key) {
             return Ok(p.clone());
         }
-        let prepared = analysis::prepare(file, &job.options)
+        let prepared = analysis::prepare(file, &source.options)
             .map(Arc::new)
-            .map_err(|e| describe(&e, &job.layout, None))?;
+            .map_err(|e| describe(&e, &source.layout, None))?;
         // Teacher files are few and short; keep only the current ones.
         self.teachers
-            .retain(|(p, _, g), _| p != file && *g == job.config_generation);
+            .retain(|(p, _, g), _| p != file && *g == source.config_generation);
         self.teachers.insert(key, prepared.clone());
         Ok(prepared)
     }
 
-    fn figures(&mut self, job: &FigureJob) -> Result<SessionFigures, String> {
-        let session = analysis::prepare(&job.session, &job.options)
-            .map_err(|e| describe(&e, &job.layout, Some(&job.session)))?;
-        let mut furi = Vec::with_capacity(job.report.furi.len());
-        for (i, f) in job.report.furi.iter().enumerate() {
-            if !f.present || f.aligned_frames.is_empty() {
-                furi.push(None);
-                continue;
+    /// The poses of a report's furi, from the session's and the teachers' files.
+    fn figures(&mut self, report: &Report, source: &PoseSource) -> Result<SessionFigures, String> {
+        let session = analysis::prepare(&source.session, &source.options)
+            .map_err(|e| describe(&e, &source.layout, Some(&source.session)))?;
+        skeleton::session_figures(report, &session, |reference| {
+            match reference_file(report, reference, &source.layout) {
+                Some(file) => self.teacher(&file, source).map(Some),
+                None => Ok(None),
             }
-            let Some(file) = reference_file(&job.report, i, &job.layout) else {
-                furi.push(None);
-                continue;
-            };
-            let teacher = self.teacher(&file, job)?;
-            furi.push(Some(FuriFigure {
-                student: f
-                    .aligned_frames
-                    .iter()
-                    .map(|[s, _]| pose_at(&session, *s))
-                    .collect(),
-                teacher: f
-                    .aligned_frames
-                    .iter()
-                    .map(|[_, t]| pose_at(&teacher, *t))
-                    .collect(),
-            }));
-        }
-        Ok(SessionFigures { furi })
+        })
+    }
+
+    /// The session's page, its stick figures from `figures` or, failing that, without
+    /// them and saying why.
+    fn page_html(
+        &mut self,
+        report: &Report,
+        paths: &ReportPaths,
+        source: &PoseSource,
+        figures: Option<Arc<SessionFigures>>,
+    ) -> Result<String, String> {
+        let figures = match figures {
+            Some(f) => Ok(f),
+            None => self.figures(report, source).map(Arc::new),
+        };
+        let figures = figures.as_ref().map(|f| &**f).map_err(String::as_str);
+        pages::session_page(report, &source.options, figures, &source.layout, paths)
+    }
+
+    /// A report written again after a failed write, page and all.
+    fn rewrite(&mut self, job: &WriteJob) -> Result<(), String> {
+        let page = self.page_html(&job.report, &job.paths, &job.source, None)?;
+        write_all(&job.report, &job.paths, &page, &job.source.layout)
+    }
+
+    /// A session's page, as the operator asked, and its student's page.
+    fn page(&mut self, job: &PageJob) -> Result<(), String> {
+        let page = self.page_html(&job.report, &job.paths, &job.source, job.figures.clone())?;
+        pages::write(&job.paths.html, page.as_bytes())?;
+        pages::write_student_page(&job.report, &job.source.layout, &job.paths).map(|_| ())
     }
 }
 
-fn pose_at(p: &PreparedRecording, frame: usize) -> Pose {
-    p.body
-        .posture
-        .get(frame)
-        .copied()
-        .unwrap_or([BodyPos::MISSING; Role::COUNT])
+/// Writes a session's report files, then its student's page.
+fn write_all(
+    report: &Report,
+    paths: &ReportPaths,
+    page: &str,
+    layout: &CaptureLayout,
+) -> Result<(), String> {
+    pages::write_report(report, paths, page)?;
+    pages::write_student_page(report, layout, paths).map(|_| ())
 }
 
-/// The teacher file of the report's `index`th furi: by position when the report
-/// lists one reference per furi, else by name; relative paths tried against the
-/// story folder the report names, then the capture folder's.
-pub fn reference_file(report: &Report, index: usize, layout: &CaptureLayout) -> Option<PathBuf> {
-    let furi = report.furi.get(index)?;
-    let refs = &report.story.references;
-    let reference = refs
-        .get(index)
-        .filter(|r| refs.len() == report.furi.len() && r.name == furi.name)
-        .or_else(|| refs.iter().find(|r| r.name == furi.name))?;
-    let file = Path::new(&reference.file);
-    if file.is_absolute() {
-        return Some(file.to_path_buf());
-    }
-    [
-        Path::new(&report.story.dir).join(file),
-        layout.story_dir(&report.story.name).join(file),
-        layout.root.join(file),
-    ]
-    .into_iter()
-    .find(|p| p.is_file())
-}
-
-/// Writes the report's CSV and JSON atomically, creating reports/<story>/ if needed.
-pub fn write_report(report: &Report, paths: &ReportPaths) -> Result<(), String> {
-    let write = |path: &Path, text: String| -> Result<(), String> {
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("report not written: {}: {e}", dir.display()))?;
-        }
-        report::write_atomic(path, text.as_bytes())
-            .map_err(|e| format!("report not written: {}: {e}", path.display()))
-    };
-    // The CSV first: the JSON is what says a report is there and current, so once it
-    // is, its CSV is too.
-    write(&paths.csv, report.furi_csv())?;
-    write(&paths.json, report.to_json_compact())
+/// The file of one of a report's teacher references: by its name in the story's
+/// teacher folder of this capture folder, then in the story folder the report
+/// names, then as recorded (see [`report::locate`]: recorded paths are relative to
+/// the working folder of the run that made the report).
+pub fn reference_file(
+    report: &Report,
+    reference: &report::ReferenceInfo,
+    layout: &CaptureLayout,
+) -> Option<PathBuf> {
+    let here = layout.story_dir(&report.story.name);
+    report::locate(&reference.file, &[&here, Path::new(&report.story.dir)])
 }
 
 /// An error as one line for a session's row: without the session's own path (the row
@@ -475,17 +509,19 @@ mod tests {
         let paths = ReportPaths {
             json: dir.path().join("a").join("t.json"),
             csv: dir.path().join("a").join("t.csv"),
+            html: dir.path().join("a").join("t.html"),
         };
         let report = crate::report::Report::from_json(&sample_report_json()).unwrap();
-        let e = write_report(&report, &paths).unwrap_err();
+        let e = pages::write_report(&report, &paths, "<p>page</p>").unwrap_err();
         assert!(e.starts_with("report not written: "), "{e}");
         assert!(!e.contains('\n'));
         // And a writable one gets both files, with no temporary left.
         let ok = ReportPaths {
             json: dir.path().join("r/a/t.json"),
             csv: dir.path().join("r/a/t.csv"),
+            html: dir.path().join("r/a/t.html"),
         };
-        write_report(&report, &ok).unwrap();
+        pages::write_report(&report, &ok, "<p>page</p>").unwrap();
         let names: Vec<String> = std::fs::read_dir(dir.path().join("r/a"))
             .unwrap()
             .flatten()
@@ -493,7 +529,7 @@ mod tests {
             .collect();
         let mut names = names;
         names.sort();
-        assert_eq!(names, ["t.csv", "t.json"]);
+        assert_eq!(names, ["t.csv", "t.html", "t.json"]);
     }
 
     fn sample_report_json() -> String {
@@ -521,11 +557,27 @@ mod tests {
         let layout = CaptureLayout::new(dir.path());
         std::fs::create_dir_all(layout.story_dir("a")).unwrap();
         std::fs::write(layout.story_dir("a").join("01.csv"), "x").unwrap();
-        let report = crate::report::Report::from_json(&sample_report_json()).unwrap();
+        let mut report = crate::report::Report::from_json(&sample_report_json()).unwrap();
+        let reference = report.story.references[0].clone();
         assert_eq!(
-            reference_file(&report, 0, &layout),
+            reference_file(&report, &reference, &layout),
             Some(layout.story_dir("a").join("01.csv"))
         );
-        assert_eq!(reference_file(&report, 1, &layout), None);
+        // As recorded by a run on a relative capture folder: the path is relative to
+        // that run's working folder, and the story folder is too.
+        report.story.dir = "samples/teacher/a".into();
+        let recorded = crate::report::ReferenceInfo {
+            file: "samples/teacher/a/01.csv".into(),
+            ..reference.clone()
+        };
+        assert_eq!(
+            reference_file(&report, &recorded, &layout),
+            Some(layout.story_dir("a").join("01.csv"))
+        );
+        let missing = crate::report::ReferenceInfo {
+            file: "02.csv".into(),
+            ..reference
+        };
+        assert_eq!(reference_file(&report, &missing, &layout), None);
     }
 }

@@ -7,6 +7,8 @@ mod convert;
 mod eval;
 mod info;
 pub mod memory;
+mod plot;
+mod report;
 mod samples;
 mod watch;
 mod workload;
@@ -39,6 +41,10 @@ pub enum Command {
     Info(info::InfoArgs),
     /// Convert a marker file to furi's native CSV.
     Convert(convert::ConvertArgs),
+    /// Analyse one session and write its page (self-contained HTML with the figures).
+    Report(report::ReportArgs),
+    /// Write the figures of a report's page as SVG files.
+    Plot(plot::PlotArgs),
     /// Compare two takes of the same student furi by furi (consistency).
     Compare(compare::CompareArgs),
     /// Compare the furi found in a capture folder with its ground-truth file.
@@ -156,6 +162,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Angles(args)) => angles::run(&args),
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Report(args)) => report::run(&args),
+        Some(Command::Plot(args)) => plot::run(&args),
         Some(Command::Compare(args)) => compare::run(&args),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::MakeSamples(args)) => samples::run(&args),

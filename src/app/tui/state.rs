@@ -4,7 +4,7 @@
 
 use super::ui;
 use crate::app::event::{
-    AppEvent, Effect, FigureJob, JobId, Outcome, SessionFigures, WatchEvent, WatcherMode,
+    AppEvent, Effect, FigureJob, JobId, Outcome, PageJob, SessionFigures, WatchEvent, WatcherMode,
     WorkerEvent,
 };
 use crate::app::layout::CaptureLayout;
@@ -89,6 +89,8 @@ pub struct App {
     pub fatal: Option<String>,
     pub size: (u16, u16),
     pub figures: HashMap<PathBuf, FigureState>,
+    /// Pages being written on the operator's request: the session's name by job.
+    pub pages: HashMap<JobId, String>,
 }
 
 impl App {
@@ -111,6 +113,7 @@ impl App {
             fatal: None,
             size: (80, 24),
             figures: HashMap::new(),
+            pages: HashMap::new(),
         }
     }
 
@@ -211,6 +214,19 @@ impl App {
         self.sessions.on_watch(w, now)
     }
 
+    /// A path written in the capture folder as the operator can open it: under the
+    /// folder as they named it.
+    fn shown_path(&self, path: &std::path::Path) -> String {
+        let layout = self.sessions.layout();
+        match path.strip_prefix(&layout.root) {
+            Ok(rel) => std::path::Path::new(&self.dir_label)
+                .join(rel)
+                .display()
+                .to_string(),
+            Err(_) => path.display().to_string(),
+        }
+    }
+
     /// A session's name as the model will name it, before it has a row.
     fn display_new(&self, path: &std::path::Path) -> String {
         let layout = self.sessions.layout();
@@ -273,6 +289,18 @@ impl App {
             }
             WorkerEvent::Written { error: None, .. } => {
                 self.note(now, "report written after retry".into(), false)
+            }
+            WorkerEvent::PageWritten { job, path, error } => {
+                if let Some(name) = self.pages.remove(job) {
+                    match error {
+                        None => {
+                            let shown = self.shown_path(path);
+                            self.note(now, format!("page of {name}: {shown}"), false)
+                        }
+                        Some(e) => self.note(now, format!("page of {name}: {e}"), true),
+                    }
+                }
+                return Vec::new();
             }
             _ => {}
         }
@@ -379,11 +407,39 @@ impl App {
         );
         vec![Effect::Figures(FigureJob {
             id: job,
-            session: path,
             report,
-            options: self.sessions.options().clone(),
-            config_generation: self.sessions.config_generation(),
-            layout: self.sessions.layout().clone(),
+            source: self.sessions.pose_source(&path),
+        })]
+    }
+
+    /// Writes the selected session's page (with the poses the figure has, if it has
+    /// them for this report); the status line shows where once it is written.
+    fn write_page(&mut self, now: Duration) -> Vec<Effect> {
+        let Some(session) = self.selected_session() else {
+            return Vec::new();
+        };
+        let name = session.name.clone();
+        let Some(report) = session.report.clone() else {
+            self.note(now, format!("no page for {name}: not analysed yet"), true);
+            return Vec::new();
+        };
+        let paths = self.sessions.report_paths(session, &report);
+        let figures = match self.figures.get(&session.path) {
+            Some(FigureState::Ready { figures, report: r }) if Arc::ptr_eq(r, &report) => {
+                Some(figures.clone())
+            }
+            _ => None,
+        };
+        let source = self.sessions.pose_source(&session.path);
+        let id = self.sessions.new_job_id();
+        self.pages.insert(id, name.clone());
+        self.note(now, format!("writing the page of {name}"), false);
+        vec![Effect::Page(PageJob {
+            id,
+            report,
+            paths,
+            source,
+            figures,
         })]
     }
 
@@ -494,6 +550,7 @@ impl App {
             KeyCode::Char('a') => self.move_angle(1),
             KeyCode::Char('A') => self.move_angle(-1),
             KeyCode::Char('v') => self.cycle_detail(),
+            KeyCode::Char('p') => return self.write_page(now),
             KeyCode::Char('r') => {
                 if let Some(path) = self.selected.clone() {
                     let name = self.name_of(&path);

@@ -255,6 +255,7 @@ const HELP: &[(&str, &str)] = &[
     ("v", "detail pane: angles, tempo, figure"),
     ("PgUp PgDn g G", "scroll the sessions"),
     ("r", "analyse the selected session again"),
+    ("p", "write the selected session's page (HTML)"),
     ("?", "this help (any key closes it)"),
     ("q  Ctrl-C", "quit"),
 ];
@@ -279,7 +280,7 @@ fn draw_help(frame: &mut Frame, area: Rect) {
         .collect();
     lines.push(Line::raw(""));
     lines.push(Line::styled(
-        " Reports: DIR/reports/<story>/<session>.json and .csv",
+        " Reports: DIR/reports/<story>/<session>.json, .csv and .html",
         Style::new().fg(Color::DarkGray),
     ));
     frame.render_widget(Clear, popup);

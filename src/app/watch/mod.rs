@@ -11,7 +11,7 @@ pub mod scan;
 
 use super::config::{WatchSettings, load_options};
 use super::event::{AppEvent, WatchEvent, WatcherMode};
-use super::layout::{CaptureLayout, Kind};
+use super::layout::{CaptureLayout, Kind, ReportPaths};
 use super::stamp::FileStamp;
 use crate::report::Report;
 use notify_debouncer_full::notify::event::{
@@ -422,8 +422,8 @@ impl Watcher {
         story: Option<&str>,
         stamp: FileStamp,
     ) -> Option<Report> {
-        let candidates: Vec<PathBuf> = match story {
-            Some(s) => vec![self.layout.report_paths(session, s).json],
+        let candidates: Vec<ReportPaths> = match story {
+            Some(s) => vec![self.layout.report_paths(session, s)],
             // A session of unknown story may have been matched to any story.
             None => std::fs::read_dir(self.layout.reports_dir())
                 .map(|entries| {
@@ -433,15 +433,19 @@ impl Watcher {
                         .filter_map(|e| {
                             e.file_name()
                                 .to_str()
-                                .map(|s| self.layout.report_paths(session, s).json)
+                                .map(|s| self.layout.report_paths(session, s))
                         })
                         .collect()
                 })
                 .unwrap_or_default(),
         };
         let name = session.file_name()?;
-        candidates.into_iter().find_map(|path| {
-            let text = std::fs::read_to_string(&path).ok()?;
+        candidates.into_iter().find_map(|paths| {
+            // A report from before furi wrote pages has none: analysed again, it gets one.
+            if !paths.html.is_file() {
+                return None;
+            }
+            let text = std::fs::read_to_string(&paths.json).ok()?;
             let report = Report::from_json(&text).ok()?;
             let same_file = Path::new(&report.session.file).file_name() == Some(name);
             (same_file && stamp.matches(&report)).then_some(report)

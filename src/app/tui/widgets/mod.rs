@@ -7,6 +7,7 @@ pub mod tempo;
 pub mod timeline;
 pub mod traces;
 
+use crate::grade::Grade;
 use ratatui::style::{Color, Style};
 
 /// Colours of successive furi (timeline spans, figure titles).
@@ -44,33 +45,24 @@ pub fn signed(v: f64, decimals: usize) -> String {
     }
 }
 
+/// The colour of a grade (thresholds in [`crate::grade`]).
+fn grade_style(grade: Grade) -> Style {
+    Style::new().fg(match grade {
+        Grade::Good => Color::Green,
+        Grade::Fair => Color::Yellow,
+        Grade::Poor => Color::Red,
+        Grade::Unknown => Color::DarkGray,
+    })
+}
+
 /// How a duration difference is coloured: within 5 % green, 15 % yellow, beyond red.
 pub fn diff_style(pct: f64) -> Style {
-    let a = pct.abs();
-    let c = if !a.is_finite() {
-        Color::DarkGray
-    } else if a <= 5.0 {
-        Color::Green
-    } else if a <= 15.0 {
-        Color::Yellow
-    } else {
-        Color::Red
-    };
-    Style::new().fg(c)
+    grade_style(Grade::of_duration_pct(pct))
 }
 
 /// A score 0..100: 80 and more green, 60 and more yellow, below red.
 pub fn score_style(score: f64) -> Style {
-    let c = if !score.is_finite() {
-        Color::DarkGray
-    } else if score >= 80.0 {
-        Color::Green
-    } else if score >= 60.0 {
-        Color::Yellow
-    } else {
-        Color::Red
-    };
-    Style::new().fg(c)
+    grade_style(Grade::of_score(score))
 }
 
 #[cfg(test)]

@@ -1,0 +1,47 @@
+use super::AnalysisArgs;
+use anyhow::Context;
+use clap::Args;
+use furi::analysis::{analyze_prepared, prepare};
+use furi::page::{PageInput, session_page};
+use furi::report::write_atomic;
+use furi::skeleton::story_figures;
+use furi::story::load_story;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The student's session file.
+    pub session: PathBuf,
+    /// The story folder with the teacher's furi, one file per furi.
+    #[arg(long, value_name = "STORY_DIR")]
+    pub teacher: PathBuf,
+    /// Where to write the session's page (self-contained HTML).
+    #[arg(long, value_name = "OUT.html")]
+    pub html: PathBuf,
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
+}
+
+/// Analyses one session and writes its page, as the watcher writes it beside the
+/// report (without the link to the student's page, which only a reports folder has).
+pub fn run(args: &ReportArgs) -> anyhow::Result<ExitCode> {
+    let options = args.analysis.options()?;
+    let (story, session) = rayon::join(
+        || load_story(&args.teacher, &options),
+        || prepare(&args.session, &options),
+    );
+    let (story, session) = (story?, session?);
+    let report = analyze_prepared(&session, &story, &options, &mut |_| true)?;
+    let figures = story_figures(&report, &session, &story);
+    let html = session_page(&PageInput {
+        report: &report,
+        options: &options,
+        figures: Ok(&figures),
+        student_page: None,
+    })?;
+    write_atomic(&args.html, html.as_bytes())
+        .with_context(|| format!("{}: cannot write", args.html.display()))?;
+    super::print_stdout(format!("{}\n", args.html.display()))?;
+    Ok(ExitCode::SUCCESS)
+}
