@@ -67,11 +67,18 @@ fn the_capture_folder_is_never_written() {
             }
         }
     }
-    assert_eq!(reports.len(), 2 * sessions, "{reports:?}");
+    // A JSON, CSV and page per session, and a page per student of each story
+    // (s1, s2, s3 in both), nothing else.
+    let students = reports
+        .iter()
+        .filter(|n| n.ends_with(".student.html"))
+        .count();
+    assert_eq!(students, 6, "{reports:?}");
+    assert_eq!(reports.len(), 3 * sessions + students, "{reports:?}");
     assert!(
         reports
             .iter()
-            .all(|n| n.ends_with(".json") || n.ends_with(".csv")),
+            .all(|n| n.ends_with(".json") || n.ends_with(".csv") || n.ends_with(".html")),
         "{reports:?}"
     );
 

@@ -91,7 +91,7 @@ fn a_panic_on_the_ui_thread_restores_the_terminal_and_keeps_the_reports() {
                 assert!(!report.furi.is_empty());
                 whole += 1;
             }
-            Some("csv") => {}
+            Some("csv" | "html") => {}
             // A report being written when the process died stays a temporary
             // file under furi's own name, never a report.
             Some("tmp") if name.starts_with(".furi-") => {}
