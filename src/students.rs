@@ -12,6 +12,18 @@ pub struct TakeName {
     pub take: String,
 }
 
+impl TakeName {
+    /// The take's number (`take12`: 12); None for a stem that names no take.
+    pub fn number(&self) -> Option<u64> {
+        let digits = self
+            .take
+            .trim_start_matches(|c: char| c.is_ascii_alphabetic());
+        (digits.len() < self.take.len())
+            .then(|| digits.parse().ok())
+            .flatten()
+    }
+}
+
 /// The student and the take a session's file stem names.
 pub fn take_name(stem: &str) -> TakeName {
     let lower = stem.to_ascii_lowercase();
@@ -67,6 +79,9 @@ mod tests {
         assert_eq!(split("s1_take"), ("s1_take".into(), "s1_take".into()));
         assert_eq!(split("s1_take2b"), ("s1_take2b".into(), "s1_take2b".into()));
         assert_eq!(split("retake2"), ("retake2".into(), "retake2".into()));
+        assert_eq!(take_name("s1_take12").number(), Some(12));
+        assert_eq!(take_name("s1_take").number(), None);
+        assert_eq!(take_name("solo").number(), None);
         assert_eq!(page_stem(""), "takes");
         assert_eq!(page_stem("s1"), "s1");
     }

@@ -94,12 +94,16 @@ pub fn write_student_page(
 struct TakeReport {
     json: PathBuf,
     label: String,
+    /// Sub-folders below the story's reports folder (a day, say), then the take's
+    /// number: the order takes are shown in.
+    order: (String, Option<u64>),
     report: Report,
 }
 
 /// Every report of the student's takes under a story's reports folder (sub-folders
-/// too: takes of several days), in the order recorded, then by name. Reports that
-/// cannot be read are left out.
+/// too: takes of several days), by folder and take number (the operator's own
+/// order, which copying files does not change), then in the order recorded. Reports
+/// that cannot be read are left out.
 fn takes_of(story_dir: &Path, student: &str) -> Vec<TakeReport> {
     let mut takes: Vec<TakeReport> = walkdir::WalkDir::new(story_dir)
         .follow_links(false)
@@ -114,21 +118,27 @@ fn takes_of(story_dir: &Path, student: &str) -> Vec<TakeReport> {
         .filter_map(|json| {
             let report = Report::from_json(&std::fs::read_to_string(&json).ok()?).ok()?;
             let rel = json.strip_prefix(story_dir).ok()?;
-            let take = take_name(&stem(&json)).take;
-            let label = match rel.parent().filter(|p| !p.as_os_str().is_empty()) {
-                Some(folder) => format!("{}/{take}", slashed(folder)),
-                None => take,
+            let name = take_name(&stem(&json));
+            let folder = rel.parent().map(slashed).unwrap_or_default();
+            let label = if folder.is_empty() {
+                name.take.clone()
+            } else {
+                format!("{folder}/{}", name.take)
             };
             Some(TakeReport {
                 json,
                 label,
+                order: (folder, name.number()),
                 report,
             })
         })
         .collect();
     takes.sort_by(|a, b| {
         let when = |t: &TakeReport| t.report.session.modified_unix_ms.unwrap_or(i64::MAX);
-        when(a).cmp(&when(b)).then_with(|| a.label.cmp(&b.label))
+        a.order
+            .cmp(&b.order)
+            .then_with(|| when(a).cmp(&when(b)))
+            .then_with(|| a.label.cmp(&b.label))
     });
     takes
 }

@@ -105,7 +105,7 @@ pub fn duration_chart(takes: &[Take], furi: &str) -> Chart {
         .unwrap_or(Span::new(-10.0, 10.0))
         .symmetric(10.0);
     let mut chart = per_take(
-        "Duration against the teacher's".into(),
+        "Duration against the teacher".into(),
         "% longer",
         takes,
         values,

@@ -1,4 +1,4 @@
-//! The page of one student: all takes of a story, in the order they were recorded,
+//! The page of one student: all takes of a story, in take order,
 //! with the session score, a table of the takes (each linked to its own page), and
 //! per furi the score, duration difference and tempo over the takes as small
 //! multiples.
@@ -68,7 +68,7 @@ pub fn student_page(
     let body = html! {
         header {
             h1 { (who) " · " (story) }
-            p.sub { (takes.len()) " take" @if takes.len() != 1 { "s" } ", in the order they were recorded." }
+            p.sub { (takes.len()) " take" @if takes.len() != 1 { "s" } ", in take order." }
             nav { @for (name, _) in &rows { a href=(format!("#{}", anchor(name))) { (name) } } }
         }
         section {
