@@ -5,8 +5,9 @@
 //! Azimuths are unwrapped along the trace (a steady direction near the back would
 //! otherwise jump between +180 and -180), the teacher's drawn within half a turn of
 //! the student's, at the wrapped difference the mean |Δ| is made of; where the direction is within 10° of vertical its azimuth means
-//! nothing and is left out of the line, and an azimuth that is mostly so is ranked
-//! after every other angle (its mean |Δ| says nothing either).
+//! nothing and is left out of the line, and an azimuth that is mostly so for the
+//! student or the teacher is ranked after every other angle (its mean |Δ| says
+//! nothing either).
 
 use super::chart::{Chart, Layer, Series, XLabels};
 use super::scale::{Span, aligned_seconds, follow, unwrap_degrees};
@@ -91,8 +92,11 @@ pub fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
                 .find(|a| a.name == trace.name)
                 .map(|a| a.mean_abs_diff_deg);
             let (student, teacher) = drawn_values(trace, furi);
-            let shown = student.iter().filter(|v| v.is_some()).count();
-            let ranked = 2 * shown >= student.len() || kind_of(&trace.name) != AngleKind::Azimuth;
+            // Both directions must be defined over most of the furi for the mean |Δ|
+            // to say something.
+            let shown = |v: &[Option<f64>]| v.iter().filter(|v| v.is_some()).count();
+            let ranked = kind_of(&trace.name) != AngleKind::Azimuth
+                || 2 * shown(&student).min(shown(&teacher)) >= student.len();
             let title = match mean {
                 Some(m) if ranked => format!("{} · mean |Δ| {m:.1}°", trace.name),
                 Some(m) => format!("{} · mean |Δ| {m:.1}° · near vertical", trace.name),
@@ -131,4 +135,83 @@ pub fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
         }
     });
     figures
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn furi(traces: serde_json::Value, angles: serde_json::Value, n: usize) -> FuriResult {
+        let frames: Vec<[usize; 2]> = (0..n).map(|i| [60 + i, i]).collect();
+        serde_json::from_value(serde_json::json!({
+            "name": "f", "present": true, "confidence": 1.0, "start_s": 1.0, "end_s": 2.0,
+            "duration_s": 1.0, "teacher_duration_s": 1.0, "duration_diff_s": 0.0,
+            "duration_diff_pct": 0.0, "cost": 0.0, "start_frame": 60, "end_frame": 120,
+            "score": 50.0, "angles": angles, "chains": [], "tempo_pct": [],
+            "traces": traces, "aligned_frames": frames,
+        }))
+        .unwrap()
+    }
+
+    fn diff(name: &str, d: f64) -> serde_json::Value {
+        serde_json::json!({"name": name, "mean_abs_diff_deg": d, "rms_diff_deg": d, "mean_diff_deg": d})
+    }
+
+    #[test]
+    fn the_most_different_angle_comes_first_and_a_vertical_azimuth_last() {
+        let n = 4;
+        let f = furi(
+            serde_json::json!([
+                {"name": "r_elbow", "student": [90.0, 91.0, 92.0, 93.0], "teacher": [88.0, 89.0, 90.0, 91.0]},
+                {"name": "l_elbow", "student": [90.0, 91.0, 92.0, 93.0], "teacher": [80.0, 80.0, 80.0, 80.0]},
+                {"name": "spine_elev", "student": [85.0, 86.0, 87.0, 85.0], "teacher": [70.0, 70.0, 70.0, 70.0]},
+                {"name": "spine_azim", "student": [10.0, 50.0, -70.0, 30.0], "teacher": [0.0, 0.0, 0.0, 0.0]},
+            ]),
+            serde_json::json!([
+                diff("r_elbow", 2.0),
+                diff("l_elbow", 11.5),
+                diff("spine_elev", 15.0),
+                diff("spine_azim", 40.0)
+            ]),
+            n,
+        );
+        let names: Vec<String> = angle_figures(&f, 60.0)
+            .into_iter()
+            .map(|a| a.name)
+            .collect();
+        assert_eq!(names, ["spine_elev", "l_elbow", "r_elbow", "spine_azim"]);
+        // The near-vertical azimuth is drawn without its points.
+        let spine = f.traces.iter().find(|t| t.name == "spine_azim").unwrap();
+        let (student, teacher) = drawn_values(spine, &f);
+        assert_eq!(student, [None, None, None, None]);
+        assert_eq!(teacher, [Some(0.0), Some(0.0), Some(0.0), Some(0.0)]);
+    }
+
+    #[test]
+    fn an_azimuth_near_the_back_is_drawn_continuous_with_the_teacher_beside_it() {
+        let f = furi(
+            serde_json::json!([
+                {"name": "head_azim", "student": [175.0, 179.0, -177.0, -173.0], "teacher": [-178.0, 178.0, 176.0, -179.0]},
+            ]),
+            serde_json::json!([diff("head_azim", 6.0)]),
+            4,
+        );
+        let (student, teacher) = drawn_values(&f.traces[0], &f);
+        assert_eq!(
+            student,
+            [Some(175.0), Some(179.0), Some(183.0), Some(187.0)]
+        );
+        assert_eq!(
+            teacher,
+            [Some(182.0), Some(178.0), Some(176.0), Some(181.0)]
+        );
+        // On the aligned time axis: the student's seconds from the furi's start.
+        let figure = &angle_figures(&f, 60.0)[0];
+        let Layer::Line { series, .. } = &figure.chart.layers[1] else {
+            panic!("the student's line is the second layer")
+        };
+        for (i, x) in series.x.iter().enumerate() {
+            assert!((x - i as f64 / 60.0).abs() < 1e-12, "{:?}", series.x);
+        }
+    }
 }

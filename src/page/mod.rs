@@ -34,7 +34,7 @@ svg { max-width: 100%; height: auto; display: block; }
 .grid { display: flex; flex-wrap: wrap; gap: 6px 10px; }
 figure { margin: 0; }
 table { border-collapse: collapse; font-variant-numeric: tabular-nums; margin: 0.3em 0 0.8em; }
-th, td { padding: 3px 9px; text-align: right; border-bottom: 1px solid var(--rule); vertical-align: top; }
+th, td { padding: 3px 9px; text-align: right; border-bottom: 1px solid var(--rule); vertical-align: top; white-space: nowrap; }
 th { font-weight: 600; border-bottom: 2px solid #bbb; }
 th.l, td.l { text-align: left; }
 td.good { background: #d7f0e7; }

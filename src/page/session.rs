@@ -119,14 +119,14 @@ pub fn furi_table(report: &Report) -> Markup {
                             @let g = grade_class(Grade::of_duration_pct(f.duration_diff_pct));
                             td.(g) { (signed(f.duration_diff_s, 2)) }
                             td.(g) { (signed(f.duration_diff_pct, 1)) " %" }
-                            td { (fixed(f.cost, 3)) }
+                            td { (cost(f.cost)) }
                             td { "✓ " (fixed(f.confidence, 2)) }
                             td.(grade_class(Grade::of_score(f.score))) { (fixed(f.score, 1)) }
                         } @else {
                             td.absent.l colspan="3" { "absent" }
                             td { (fixed(f.teacher_duration_s, 2)) }
                             td {} td {}
-                            td { (fixed(f.cost, 3)) }
+                            td { (cost(f.cost)) }
                             td.absent { "✗ " (fixed(f.confidence, 2)) }
                             td { (fixed(f.score, 1)) }
                         }
@@ -135,6 +135,15 @@ pub fn furi_table(report: &Report) -> Markup {
             }
         }
         p.note { "Δ: student minus teacher. Tints: duration within 5 % / 15 % / beyond, score 80+ / 60+ / below. Present: ✓ with the confidence that the furi is there, ✗ with the confidence that it is absent." }
+    }
+}
+
+/// A matching cost; "-" for the sentinel of a furi with no candidate at all.
+fn cost(c: f64) -> String {
+    if c.is_finite() && c < 1e6 {
+        fixed(c, 3)
+    } else {
+        "-".into()
     }
 }
 
@@ -178,7 +187,7 @@ fn furi_section(input: &PageInput, index: usize, f: &FuriResult) -> Result<Marku
                 "Found at " (fixed(f.start_s, 2)) "–" (fixed(f.end_s, 2)) " s: "
                 (fixed(f.duration_s, 2)) " s against the teacher's " (fixed(f.teacher_duration_s, 2)) " s ("
                 (signed(f.duration_diff_s, 2)) " s, " (signed(f.duration_diff_pct, 1)) " %); confidence "
-                (fixed(f.confidence, 2)) ", cost " (fixed(f.cost, 3)) "."
+                (fixed(f.confidence, 2)) ", cost " (cost(f.cost)) "."
             }
             div.grid {
                 @if let Some(t) = &tempo { (figure(&t.svg)) }
