@@ -1,8 +1,6 @@
 use super::AnalysisArgs;
 use clap::Args;
-use furi::analysis::{analyze_prepared, prepare};
 use furi::report::Report;
-use furi::story::load_story;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,13 +20,7 @@ pub struct AnalyzeArgs {
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
-    // The teacher's furi and the session are read and prepared at the same time.
-    let (story, session) = rayon::join(
-        || load_story(&args.teacher, &options),
-        || prepare(&args.session, &options),
-    );
-    let (story, session) = (story?, session?);
-    let report = analyze_prepared(&session, &story, &options, &mut |_| true)?;
+    let (_, _, report) = super::analyse(&args.session, &args.teacher, &options)?;
     if args.json {
         super::print_stdout(report.to_json() + "\n")?;
     } else {

@@ -15,9 +15,11 @@ mod workload;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use furi::analysis::{Criterion, Options};
+use furi::analysis::{Criterion, Options, PreparedRecording, analyze_prepared, prepare};
 use furi::marker_set::{MarkerSet, presets};
 use furi::recording::UpAxis;
+use furi::report::Report;
+use furi::story::{Story, load_story};
 use furi::units::Seconds;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -112,6 +114,22 @@ impl AnalysisArgs {
             lowpass_hz: self.lowpass,
         })
     }
+}
+
+/// Reads the story and the session (at the same time) and analyses the one against
+/// the other.
+pub fn analyse(
+    session: &Path,
+    teacher: &Path,
+    options: &Options,
+) -> anyhow::Result<(Story, PreparedRecording, Report)> {
+    let (story, session) = rayon::join(
+        || load_story(teacher, options),
+        || prepare(session, options),
+    );
+    let (story, session) = (story?, session?);
+    let report = analyze_prepared(&session, &story, options, &mut |_| true)?;
+    Ok((story, session, report))
 }
 
 /// A preset name, or the path of a marker-set TOML file.

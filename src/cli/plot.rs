@@ -5,8 +5,10 @@ use furi::analysis::{Options, PreparedRecording, prepare};
 use furi::page::session::figure_files;
 use furi::report::{Report, locate, write_atomic};
 use furi::skeleton::{SessionFigures, session_figures};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
@@ -95,11 +97,16 @@ fn poses(report: &Report, report_json: &Path, options: &Options) -> Result<Sessi
         .chain([PathBuf::from(&report.story.dir)])
         .collect();
     let teacher_dirs: Vec<&Path> = teacher_dirs.iter().map(PathBuf::as_path).collect();
+    // A furi danced twice has one teacher file.
+    let mut read: HashMap<PathBuf, Arc<PreparedRecording>> = HashMap::new();
     session_figures(report, &session, |reference| {
         let file = locate(&reference.file, &teacher_dirs)
             .ok_or_else(|| format!("the teacher file {} is not found", reference.file))?;
-        prepare(&file, options)
-            .map(|p: PreparedRecording| Some(p))
-            .map_err(|e| e.to_string())
+        if let Some(p) = read.get(&file) {
+            return Ok(Some(p.clone()));
+        }
+        let prepared = Arc::new(prepare(&file, options).map_err(|e| e.to_string())?);
+        read.insert(file, prepared.clone());
+        Ok(Some(prepared))
     })
 }

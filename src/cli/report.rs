@@ -1,11 +1,9 @@
 use super::AnalysisArgs;
 use anyhow::Context;
 use clap::Args;
-use furi::analysis::{analyze_prepared, prepare};
 use furi::page::{PageInput, session_page};
 use furi::report::write_atomic;
 use furi::skeleton::story_figures;
-use furi::story::load_story;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,12 +25,7 @@ pub struct ReportArgs {
 /// report (without the link to the student's page, which only a reports folder has).
 pub fn run(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
-    let (story, session) = rayon::join(
-        || load_story(&args.teacher, &options),
-        || prepare(&args.session, &options),
-    );
-    let (story, session) = (story?, session?);
-    let report = analyze_prepared(&session, &story, &options, &mut |_| true)?;
+    let (story, session, report) = super::analyse(&args.session, &args.teacher, &options)?;
     let figures = story_figures(&report, &session, &story);
     let html = session_page(&PageInput {
         report: &report,

@@ -222,8 +222,8 @@ impl Chart {
                 .y_labels(5)
                 .x_label_formatter(&number)
                 .y_label_formatter(&|v| format!("{v:.0}"))
-                .label_style(text(12.0, INK, HPos::Center, VPos::Center))
-                .axis_desc_style(text(12.0, MUTED, HPos::Center, VPos::Center))
+                .label_style(text(10.0, INK, HPos::Center, VPos::Center))
+                .axis_desc_style(text(10.0, MUTED, HPos::Center, VPos::Center))
                 .x_desc(self.x_desc.as_str())
                 .y_desc(self.y_desc.as_str())
                 .axis_style(MUTED)
@@ -244,7 +244,7 @@ impl Chart {
                 root.draw(&Text::new(
                     self.title.clone(),
                     (6, 5),
-                    text(14.0, INK, HPos::Left, VPos::Top),
+                    text(11.0, INK, HPos::Left, VPos::Top),
                 ))?;
             }
             if self.legend {

@@ -71,7 +71,7 @@ pub const STUDENT: Stroke = Stroke {
 pub const TEACHER: Stroke = Stroke {
     colour: VERMILLION,
     width: 2,
-    dash: Dash::Dashed(6, 4),
+    dash: Dash::Dashed(8, 5),
 };
 
 impl Stroke {
@@ -127,11 +127,11 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for Figur
     }
 }
 
-/// A figure's text style: `size` in plotters' units (the SVG's font-size is
-/// size / 1.24), anchored by `h` and `v`.
-pub fn text(size: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
+/// A figure's text style, `px` pixels high (plotters' size is 1.24 times the SVG's
+/// font-size, whole pixels keep it short), anchored by `h` and `v`.
+pub fn text(px: f64, colour: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
     TextStyle {
-        font: (FONT, size).into_font(),
+        font: (FONT, px * 1.24).into_font(),
         color: colour.to_backend_color(),
         pos: Pos::new(h, v),
     }
@@ -162,9 +162,9 @@ pub fn legend<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let style = text(13.0, INK, HPos::Left, VPos::Center);
+    let style = text(10.0, INK, HPos::Left, VPos::Center);
     let entries = [(STUDENT, "student"), (TEACHER, "teacher")];
-    // Estimated text widths (about 0.55 em per character at 10.5 px).
+    // Estimated text widths (about 0.6 em per character at 10 px).
     let widths: Vec<i32> = entries.iter().map(|(_, n)| n.len() as i32 * 6).collect();
     let total: i32 = widths.iter().map(|w| w + 28).sum();
     let mut x = right - total;
@@ -176,10 +176,10 @@ where
     Ok(())
 }
 
-/// Shortens a label to about `max_px` pixels at the legend's text size, with an
-/// ellipsis, for text that must stay inside a span.
-pub fn fit_label(label: &str, max_px: f64, size: f64) -> Option<String> {
-    let per_char = size / 1.24 * 0.6;
+/// Shortens a label to about `max_px` pixels in text `px` high, with an ellipsis,
+/// for text that must stay inside a span.
+pub fn fit_label(label: &str, max_px: f64, px: f64) -> Option<String> {
+    let per_char = px * 0.6;
     let room = (max_px / per_char).floor() as usize;
     let n = label.chars().count();
     if n <= room {
@@ -198,14 +198,14 @@ mod tests {
     #[test]
     fn labels_are_shortened_to_their_room() {
         assert_eq!(
-            fit_label("01_hiraki", 200.0, 13.0).as_deref(),
+            fit_label("01_hiraki", 200.0, 10.0).as_deref(),
             Some("01_hiraki")
         );
         assert_eq!(
-            fit_label("01_hiraki", 40.0, 13.0).as_deref(),
+            fit_label("01_hiraki", 40.0, 10.0).as_deref(),
             Some("01_hi…")
         );
-        assert_eq!(fit_label("01_hiraki", 10.0, 13.0), None);
+        assert_eq!(fit_label("01_hiraki", 10.0, 10.0), None);
     }
 
     #[test]

@@ -60,7 +60,7 @@ pub fn draw(
         root.draw(&Text::new(
             "Poses at five points of the furi",
             (6, 5),
-            text(14.0, INK, HPos::Left, VPos::Top),
+            text(11.0, INK, HPos::Left, VPos::Top),
         ))?;
         legend(root, size.0 as i32 - 8, 12)?;
         let body = root.margin(HEADER, 0, 0, 0);
@@ -85,7 +85,7 @@ pub fn draw(
                 cell.draw(&Text::new(
                     title,
                     (6, 5),
-                    text(12.0, MUTED, HPos::Left, VPos::Top),
+                    text(10.0, MUTED, HPos::Left, VPos::Top),
                 ))?;
                 let mut chart = ChartBuilder::on(cell)
                     .margin_top(22)
@@ -118,7 +118,7 @@ const STUDENT_BONE: Stroke = Stroke {
 };
 const TEACHER_BONE: Stroke = Stroke {
     width: 2,
-    dash: super::Dash::Dashed(4, 3),
+    dash: super::Dash::Dashed(5, 3),
     ..TEACHER
 };
 

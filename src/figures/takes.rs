@@ -73,45 +73,37 @@ fn per_take(
     chart
 }
 
-/// The furi's score (0..100) over the takes.
-pub fn score_chart(takes: &[Take], furi: &str) -> Chart {
-    let found: Vec<Option<&FuriResult>> = takes
+/// The best instance of a furi in each take.
+fn instances<'a>(takes: &[Take<'a>], furi: &str) -> Vec<Option<&'a FuriResult>> {
+    takes
         .iter()
         .map(|t| best_instance(t.report, furi))
-        .collect();
-    let mut chart = per_take(
-        "Score".into(),
-        "score",
-        takes,
-        found.iter().map(|f| f.map(|f| f.score)).collect(),
-        found.iter().map(Option::is_none).collect(),
-        0.0,
-    );
-    chart.y = Some(Span::new(0.0, 100.0));
-    chart
+        .collect()
 }
 
-/// The furi's duration difference from the teacher's (percent) over the takes.
-pub fn duration_chart(takes: &[Take], furi: &str) -> Chart {
-    let found: Vec<Option<&FuriResult>> = takes
-        .iter()
-        .map(|t| best_instance(t.report, furi))
-        .collect();
-    let values: Vec<Option<f64>> = found
-        .iter()
-        .map(|f| f.map(|f| f.duration_diff_pct).filter(|v| v.is_finite()))
-        .collect();
-    let y = Span::of(values.iter().flatten().copied().chain([0.0]))
-        .unwrap_or(Span::new(-10.0, 10.0))
-        .symmetric(10.0);
-    let mut chart = per_take(
-        "Duration against the teacher".into(),
-        "% longer",
+/// A chart of one value of a furi per take; absent where the furi is.
+fn per_furi(
+    title: &str,
+    y_desc: &str,
+    takes: &[Take],
+    found: &[Option<&FuriResult>],
+    value: impl Fn(&FuriResult) -> Option<f64>,
+) -> Chart {
+    per_take(
+        title.into(),
+        y_desc,
         takes,
-        values,
+        found.iter().map(|f| f.and_then(&value)).collect(),
         found.iter().map(Option::is_none).collect(),
         0.0,
-    );
+    )
+}
+
+/// A y range symmetric about zero holding the values, with a rule at zero.
+fn about_zero(mut chart: Chart, values: impl IntoIterator<Item = f64>) -> Chart {
+    let y = Span::of(values.into_iter().chain([0.0]))
+        .unwrap_or(Span::new(-10.0, 10.0))
+        .symmetric(10.0);
     chart.y = Some(y);
     chart.layers.insert(
         0,
@@ -121,6 +113,29 @@ pub fn duration_chart(takes: &[Take], furi: &str) -> Chart {
         },
     );
     chart
+}
+
+/// The furi's score (0..100) over the takes.
+pub fn score_chart(takes: &[Take], furi: &str) -> Chart {
+    let mut chart = per_furi("Score", "score", takes, &instances(takes, furi), |f| {
+        Some(f.score)
+    });
+    chart.y = Some(Span::new(0.0, 100.0));
+    chart
+}
+
+/// The furi's duration difference from the teacher's (percent) over the takes.
+pub fn duration_chart(takes: &[Take], furi: &str) -> Chart {
+    let found = instances(takes, furi);
+    let value = |f: &FuriResult| Some(f.duration_diff_pct).filter(|v| v.is_finite());
+    let chart = per_furi(
+        "Duration against the teacher",
+        "% longer",
+        takes,
+        &found,
+        value,
+    );
+    about_zero(chart, found.iter().flatten().filter_map(|f| value(f)))
 }
 
 /// Mean, lowest and highest of a furi's tempo curve.
@@ -131,61 +146,38 @@ fn tempo_summary(f: &FuriResult) -> Option<(f64, f64, f64)> {
         .copied()
         .filter(|v| v.is_finite())
         .collect();
-    if v.is_empty() {
-        return None;
-    }
-    let mean = v.iter().sum::<f64>() / v.len() as f64;
-    let (lo, hi) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-            (lo.min(*x), hi.max(*x))
-        });
-    Some((mean, lo, hi))
+    let (lo, hi) = Span::of(v.iter().copied()).map(|s| (s.lo, s.hi))?;
+    // Span widens a single value; the curve's own extremes are wanted.
+    let (lo, hi) = if v.len() == 1 { (v[0], v[0]) } else { (lo, hi) };
+    Some((v.iter().sum::<f64>() / v.len() as f64, lo, hi))
 }
 
 /// The furi's tempo over the takes: the mean of its tempo curve, and shaded, the
 /// range the curve ran through inside the furi.
 pub fn tempo_chart(takes: &[Take], furi: &str) -> Chart {
-    let found: Vec<Option<&FuriResult>> = takes
-        .iter()
-        .map(|t| best_instance(t.report, furi))
-        .collect();
+    let found = instances(takes, furi);
     let summary: Vec<Option<(f64, f64, f64)>> =
         found.iter().map(|f| f.and_then(tempo_summary)).collect();
-    let (x, _, _) = axis(takes);
-    let y = Span::of(
-        summary
-            .iter()
-            .flatten()
-            .flat_map(|(_, lo, hi)| [*lo, *hi])
-            .chain([0.0]),
-    )
-    .unwrap_or(Span::new(-10.0, 10.0))
-    .symmetric(10.0);
-    let mut chart = per_take(
-        "Tempo: mean, and its range inside the furi".into(),
+    let chart = per_furi(
+        "Tempo: mean, and its range inside the furi",
         "% faster",
         takes,
-        summary.iter().map(|s| s.map(|s| s.0)).collect(),
-        found.iter().map(Option::is_none).collect(),
-        0.0,
+        &found,
+        |f| tempo_summary(f).map(|s| s.0),
     );
-    chart.y = Some(y);
+    let mut chart = about_zero(
+        chart,
+        summary.iter().flatten().flat_map(|(_, lo, hi)| [*lo, *hi]),
+    );
+    let (x, _, _) = axis(takes);
     chart.layers.insert(
-        0,
+        1,
         Layer::Band {
             x,
             lower: summary.iter().map(|s| s.map(|s| s.1)).collect(),
             upper: summary.iter().map(|s| s.map(|s| s.2)).collect(),
             colour: BLUE,
             opacity: 0.15,
-        },
-    );
-    chart.layers.insert(
-        0,
-        Layer::Rule {
-            y: 0.0,
-            colour: MUTED,
         },
     );
     chart

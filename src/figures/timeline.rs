@@ -90,8 +90,8 @@ pub fn draw(report: &Report) -> Result<Drawn, FigureError> {
             .y_labels(0)
             .x_labels(12)
             .x_label_formatter(&|v| format!("{v:.0}"))
-            .label_style(text(12.0, INK, HPos::Center, VPos::Center))
-            .axis_desc_style(text(12.0, MUTED, HPos::Center, VPos::Center))
+            .label_style(text(10.0, INK, HPos::Center, VPos::Center))
+            .axis_desc_style(text(10.0, MUTED, HPos::Center, VPos::Center))
             .x_desc("seconds into the take")
             .axis_style(MUTED)
             .bold_line_style(GRID)
@@ -106,6 +106,13 @@ pub fn draw(report: &Report) -> Result<Drawn, FigureError> {
         };
         plot = Some(area_of);
         let px_per_s = f64::from(area_of.high.0 - area_of.low.0) / x.width();
+        // A label just inside the start of a span, on a row.
+        let label_at = |at: f64, row: f64, label: String, size: f64| -> Result<(), FigureError> {
+            let (px, py) = chart.backend_coord(&(at, row));
+            let style = text(size, INK, HPos::Left, VPos::Center);
+            root.draw(&Text::new(label, (px + 4, py), style))?;
+            Ok(())
+        };
         // The take itself, a pale band on the student's row; the gaps show through.
         area.draw(&Rectangle::new(
             [(0.0, 1.35), (report.session.duration_s, 1.65)],
@@ -117,7 +124,7 @@ pub fn draw(report: &Report) -> Result<Drawn, FigureError> {
                 area.draw(&Text::new(
                     label,
                     ((from + to) / 2.0, 1.5),
-                    text(11.0, MUTED, HPos::Center, VPos::Center),
+                    text(9.0, MUTED, HPos::Center, VPos::Center),
                 ))?;
             }
         }
@@ -128,28 +135,18 @@ pub fn draw(report: &Report) -> Result<Drawn, FigureError> {
             area.draw(&Rectangle::new(student, colour.stroke_width(2)))?;
             let room = (f.end_s - f.start_s) * px_per_s - 6.0;
             let full = format!("{} {:.1} s", f.name, f.duration_s);
-            if let Some(label) = fit_label(&full, room, 12.0)
+            if let Some(label) = fit_label(&full, room, 10.0)
                 .filter(|l| *l == full)
-                .or_else(|| fit_label(&f.name, room, 12.0))
+                .or_else(|| fit_label(&f.name, room, 10.0))
             {
-                let (px, py) = chart.backend_coord(&(f.start_s, 1.5));
-                root.draw(&Text::new(
-                    label,
-                    (px + 4, py),
-                    text(12.0, INK, HPos::Left, VPos::Center),
-                ))?;
+                label_at(f.start_s, 1.5, label, 10.0)?;
             }
             let teacher = [(f.start_s, 0.25), (f.start_s + f.teacher_duration_s, 0.75)];
             area.draw(&Rectangle::new(teacher, colour.mix(0.12).filled()))?;
             area.draw(&Rectangle::new(teacher, colour.stroke_width(1)))?;
             let room = f.teacher_duration_s * px_per_s - 6.0;
-            if let Some(label) = fit_label(&format!("{:.1} s", f.teacher_duration_s), room, 11.0) {
-                let (px, py) = chart.backend_coord(&(f.start_s, 0.5));
-                root.draw(&Text::new(
-                    label,
-                    (px + 4, py),
-                    text(11.0, INK, HPos::Left, VPos::Center),
-                ))?;
+            if let Some(label) = fit_label(&format!("{:.1} s", f.teacher_duration_s), room, 9.0) {
+                label_at(f.start_s, 0.5, label, 9.0)?;
             }
         }
         // Row names in the left margin, where the y labels would be.
@@ -158,14 +155,14 @@ pub fn draw(report: &Report) -> Result<Drawn, FigureError> {
             root.draw(&Text::new(
                 name,
                 (px - 8, py),
-                text(12.0, INK, HPos::Right, VPos::Center),
+                text(10.0, INK, HPos::Right, VPos::Center),
             ))?;
         }
         if !absent.is_empty() {
             lower.draw(&Text::new(
                 format!("absent: {}", absent.join(", ")),
                 (64, 4),
-                text(13.0, VERMILLION, HPos::Left, VPos::Top),
+                text(10.0, VERMILLION, HPos::Left, VPos::Top),
             ))?;
         }
         Ok(())
