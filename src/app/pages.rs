@@ -47,24 +47,29 @@ fn stem(path: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// The session's page, linked to its student's page.
+/// The session's page, linked to its student's page. A figure that cannot be drawn
+/// (a bug, never the data's doing) leaves a page that says so, and the report's
+/// other files are written all the same.
 pub fn session_page(
     report: &Report,
     options: &Options,
     figures: Result<&SessionFigures, &str>,
     layout: &CaptureLayout,
     paths: &ReportPaths,
-) -> Result<String, String> {
+) -> String {
     let story = story_of(report, paths, layout);
     let student = take_name(&stem(&paths.html)).student;
     let href = relative_href(&paths.html, &layout.student_page(&story, &student));
-    page::session_page(&PageInput {
+    let drawn = page::session_page(&PageInput {
         report,
         options,
         figures,
         student_page: Some(&href),
+    });
+    drawn.unwrap_or_else(|e| {
+        log::error!("{}: {e}", layout.display(&paths.html));
+        page::failed_page(report, &e.to_string())
     })
-    .map_err(|e| e.to_string())
 }
 
 /// Makes the page of the student of the session whose report is at `paths` again,

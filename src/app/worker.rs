@@ -359,10 +359,8 @@ impl Lane {
         let paths = job.layout.report_paths(&job.session, &story_name);
         let figures = skeleton::story_figures(&report, &session, &story);
         drop(session);
-        let write_error =
-            pages::session_page(&report, &job.options, Ok(&figures), &job.layout, &paths)
-                .and_then(|page| write_all(&report, &paths, &page, &job.layout))
-                .err();
+        let page = pages::session_page(&report, &job.options, Ok(&figures), &job.layout, &paths);
+        let write_error = write_all(&report, &paths, &page, &job.layout).err();
         if let Some(e) = &write_error {
             log::warn!("{}: {e}", job.layout.display(&paths.json));
         }
@@ -416,7 +414,7 @@ impl Lane {
         paths: &ReportPaths,
         source: &PoseSource,
         figures: Option<Arc<SessionFigures>>,
-    ) -> Result<String, String> {
+    ) -> String {
         let figures = match figures {
             Some(f) => Ok(f),
             None => self.figures(report, source).map(Arc::new),
@@ -427,13 +425,13 @@ impl Lane {
 
     /// A report written again after a failed write, page and all.
     fn rewrite(&mut self, job: &WriteJob) -> Result<(), String> {
-        let page = self.page_html(&job.report, &job.paths, &job.source, None)?;
+        let page = self.page_html(&job.report, &job.paths, &job.source, None);
         write_all(&job.report, &job.paths, &page, &job.source.layout)
     }
 
     /// A session's page, as the operator asked, and its student's page.
     fn page(&mut self, job: &PageJob) -> Result<(), String> {
-        let page = self.page_html(&job.report, &job.paths, &job.source, job.figures.clone())?;
+        let page = self.page_html(&job.report, &job.paths, &job.source, job.figures.clone());
         pages::write(&job.paths.html, page.as_bytes())?;
         pages::write_student_page(&job.report, &job.source.layout, &job.paths).map(|_| ())
     }

@@ -8,7 +8,7 @@
 pub mod session;
 pub mod student;
 
-pub use session::{PageInput, session_page};
+pub use session::{PageInput, failed_page, session_page};
 pub use student::{StudentTake, student_page};
 
 use crate::grade::Grade;

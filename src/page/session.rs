@@ -100,6 +100,20 @@ pub fn session_page(input: &PageInput) -> Result<String, FigureError> {
     Ok(document(&title, body))
 }
 
+/// The page of a session whose figures could not be drawn: its furi table and why,
+/// so that the report's other files are still written and the page says what
+/// happened.
+pub fn failed_page(report: &Report, reason: &str) -> String {
+    let name = session_name(report);
+    let body = html! {
+        h1 { (name) }
+        p.sub { "story " strong { (report.story.name) } }
+        p { strong { "The figures of this page could not be drawn: " } (reason) }
+        section #furi { h2 { "Furi" } (furi_table(report)) }
+    };
+    document(&format!("{name} · {} · furi", report.story.name), body)
+}
+
 /// The furi table, as the TUI shows it.
 pub fn furi_table(report: &Report) -> Markup {
     html! {
@@ -316,4 +330,56 @@ fn file_safe(name: &str) -> String {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report() -> Report {
+        serde_json::from_value(serde_json::json!({
+            "schema": 1, "furi_version": "t",
+            "session": {"file": "sessions/a/s1_take1.csv", "format": "native-csv", "file_size": 1,
+                "modified_unix_ms": null, "rate_hz": 60.0, "frames": 600, "duration_s": 10.0,
+                "marker_set": "paper32", "up": "+y", "gaps": []},
+            "story": {"name": "a", "dir": "teacher/a", "references": [
+                {"name": "01_<b>", "file": "01.csv", "start_s": 1.0, "end_s": 2.0, "duration_s": 1.0, "trimmed_by": "motion"}]},
+            "method": {"criterion": "features", "features": "f", "step_pattern": "p"},
+            "furi": [{"name": "01_<b>", "present": false, "confidence": 0.9, "start_s": 0.0, "end_s": 0.0,
+                "duration_s": 0.0, "teacher_duration_s": 1.0, "duration_diff_s": 0.0, "duration_diff_pct": 0.0,
+                "cost": 3.4e38, "start_frame": 0, "end_frame": 0, "score": 0.0, "angles": [], "chains": [],
+                "tempo_pct": [], "traces": [], "aligned_frames": []}],
+            "summary": {"furi_found": 0, "furi_expected": 1, "score": 0.0, "total_duration_diff_s": 0.0,
+                "mean_abs_duration_diff_s": 0.0},
+            "warnings": ["waist triangle missing at 5.000-6.000 s"]
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_page_escapes_what_the_files_name_and_lists_an_absent_furi() {
+        let r = report();
+        let html = session_page(&PageInput {
+            report: &r,
+            options: &Options::default(),
+            figures: Err("no poses"),
+            student_page: None,
+        })
+        .unwrap();
+        assert!(
+            html.contains("01_&lt;b&gt;") && !html.contains("01_<b>"),
+            "not escaped"
+        );
+        assert!(html.contains("<strong>Absent: </strong>01_&lt;b&gt;"));
+        assert!(html.contains("waist triangle missing at 5.000-6.000 s"));
+        // The sentinel cost of a furi without any candidate is not printed.
+        assert!(!html.contains("340282"), "the sentinel cost");
+    }
+
+    #[test]
+    fn a_page_whose_figures_failed_still_has_the_furi_table_and_says_why() {
+        let html = failed_page(&report(), "figure not drawn: x");
+        assert!(html.contains("figure not drawn: x"));
+        assert!(html.contains("<h2>Furi</h2>") && html.contains("absent"));
+    }
 }
