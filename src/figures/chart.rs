@@ -248,7 +248,7 @@ impl Chart {
                 ))?;
             }
             if self.legend {
-                legend(root, self.size.0 as i32 - 8, 4 + title_h as i32 + 8)?;
+                legend(root, self.size.0 as i32 - 8, 4 + title_h + 8)?;
             }
             Ok(())
         })?;
