@@ -7,15 +7,19 @@ mod convert;
 mod eval;
 mod info;
 pub mod memory;
+mod plot;
+mod report;
 mod samples;
 mod watch;
 mod workload;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use furi::analysis::{Criterion, Options};
+use furi::analysis::{Criterion, Options, PreparedRecording, analyze_prepared, prepare};
 use furi::marker_set::{MarkerSet, presets};
 use furi::recording::UpAxis;
+use furi::report::Report;
+use furi::story::{Story, load_story};
 use furi::units::Seconds;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -39,6 +43,10 @@ pub enum Command {
     Info(info::InfoArgs),
     /// Convert a marker file to furi's native CSV.
     Convert(convert::ConvertArgs),
+    /// Analyse one session and write its page (self-contained HTML with the figures).
+    Report(report::ReportArgs),
+    /// Write the figures of a report's page as SVG files.
+    Plot(plot::PlotArgs),
     /// Compare two takes of the same student furi by furi (consistency).
     Compare(compare::CompareArgs),
     /// Compare the furi found in a capture folder with its ground-truth file.
@@ -108,6 +116,22 @@ impl AnalysisArgs {
     }
 }
 
+/// Reads the story and the session (at the same time) and analyses the one against
+/// the other.
+pub fn analyse(
+    session: &Path,
+    teacher: &Path,
+    options: &Options,
+) -> anyhow::Result<(Story, PreparedRecording, Report)> {
+    let (story, session) = rayon::join(
+        || load_story(teacher, options),
+        || prepare(session, options),
+    );
+    let (story, session) = (story?, session?);
+    let report = analyze_prepared(&session, &story, options, &mut |_| true)?;
+    Ok((story, session, report))
+}
+
 /// A preset name, or the path of a marker-set TOML file.
 pub fn load_marker_set(spec: &str) -> anyhow::Result<MarkerSet> {
     let path = Path::new(spec);
@@ -156,6 +180,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Angles(args)) => angles::run(&args),
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Report(args)) => report::run(&args),
+        Some(Command::Plot(args)) => plot::run(&args),
         Some(Command::Compare(args)) => compare::run(&args),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::MakeSamples(args)) => samples::run(&args),
