@@ -52,6 +52,7 @@ fn story(options: &Options) -> Story {
         name: "bench".into(),
         dir: PathBuf::from("bench"),
         references,
+        folder_warnings: Vec::new(),
     }
 }
 

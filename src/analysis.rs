@@ -69,7 +69,13 @@ pub struct PreparedRecording {
     /// What the reader learnt of the file (format, producer, units, warnings).
     pub source: crate::recording::SourceMeta,
     pub marker_set: String,
+    /// Where the marker set came from (given, chosen from the labels, the default).
+    pub marker_set_source: String,
+    /// The number of markers (labels) in the file.
+    pub markers: usize,
     pub up: UpAxis,
+    /// Which rule decided the vertical axis.
+    pub up_source: String,
     pub gaps: Vec<GapNote>,
     pub body: BodyMotion,
     pub angles: AngleSeries,
@@ -95,16 +101,21 @@ pub fn prepare_recording(
     let fail = |e: AnalysisError| Error::analysis(path, e);
     let mut recording = recording;
     let mut warnings = recording.meta.warnings.clone();
-    let marker_set = match &options.markers {
-        Some(set) => set.clone(),
-        None => presets::detect(recording.labels()).unwrap_or_else(MarkerSet::paper32),
+    let (marker_set, marker_set_source) = match &options.markers {
+        Some(set) => (set.clone(), "given"),
+        None => match presets::detect(recording.labels()) {
+            Some(set) => (set, "chosen from the labels"),
+            None => (MarkerSet::paper32(), "the default (no preset fits the labels)"),
+        },
     };
     let resolved = marker_set.resolve(recording.labels()).map_err(fail)?;
     let standing = FrameSpan::new(
         Frame(0),
         Frame(recording.rate().frames_in(options.standing).0.max(1)),
     );
-    let up = choose_up(&recording, &resolved, standing, options, &mut warnings).map_err(fail)?;
+    let (up, up_source) =
+        choose_up(&recording, &resolved, standing, options, &mut warnings).map_err(fail)?;
+    let markers = recording.marker_count();
     let max_gap = recording.rate().frames_in(options.max_gap);
     let clusters = presets::rigid_clusters(recording.labels());
     let gaps = gaps::fill(&mut recording, max_gap, &clusters);
@@ -135,7 +146,10 @@ pub fn prepare_recording(
         path: path.to_path_buf(),
         source,
         marker_set: resolved.name.clone(),
+        marker_set_source: marker_set_source.to_string(),
+        markers,
         up,
+        up_source,
         gaps,
         body,
         angles,
@@ -145,16 +159,16 @@ pub fn prepare_recording(
 
 /// The vertical axis: `--up` if given; y for furi's own CSV (the method's capture
 /// frame), with a warning if the standing pose says otherwise; else detected from the
-/// standing pose, else what the file declares.
+/// standing pose, else what the file declares. With the axis, which rule decided.
 fn choose_up(
     recording: &Recording,
     resolved: &crate::marker_set::ResolvedMarkerSet,
     standing: FrameSpan,
     options: &Options,
     warnings: &mut Vec<String>,
-) -> Result<UpAxis, AnalysisError> {
+) -> Result<(UpAxis, String), AnalysisError> {
     if let Some(up) = options.up {
-        return Ok(up);
+        return Ok((up, "given".into()));
     }
     let detected = vertical::detect_up(recording, resolved, standing);
     if recording.meta.format == Format::NativeCsv {
@@ -167,15 +181,15 @@ fn choose_up(
                 d.describe()
             ));
         }
-        return Ok(UpAxis::Y);
+        return Ok((UpAxis::Y, "furi CSV is y up".into()));
     }
     match (detected, declared_up(recording)) {
-        (Ok(d), _) => Ok(d.up),
+        (Ok(d), _) => Ok((d.up, format!("standing pose: {}", d.describe()))),
         (Err(_), Some(declared)) => {
             warnings.push(format!(
                 "vertical axis {declared} as the file declares it (the standing pose did not tell)"
             ));
-            Ok(declared)
+            Ok((declared, "declared by the file".into()))
         }
         (Err(e), None) => Err(e),
     }
@@ -319,6 +333,7 @@ pub fn analyze_prepared(
         .map(|s| s.set.describe())
         .unwrap_or_default();
     let mut report = build_report(session, story, options, &feature_note, furi);
+    report.warnings.extend(story.warnings());
     report.warnings.extend(story_warnings);
     Ok(report)
 }
@@ -526,8 +541,9 @@ fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
         name: reference.name.clone(),
         present: false,
         confidence,
-        start_s: 0.0,
-        end_s: 0.0,
+        // Not anywhere: null in the JSON.
+        start_s: f64::NAN,
+        end_s: f64::NAN,
         duration_s: 0.0,
         teacher_duration_s: reference.duration().0,
         duration_diff_s: 0.0,
@@ -668,7 +684,10 @@ fn build_report(
             frames: session.body.frame_count(),
             duration_s: rate.duration_of(Frames(session.body.frame_count())).0,
             marker_set: session.marker_set.clone(),
+            marker_set_source: session.marker_set_source.clone(),
+            markers: session.markers,
             up: session.up.name(),
+            up_source: session.up_source.clone(),
             gaps: session.gaps.clone(),
         },
         story: report::StoryInfo {

@@ -62,6 +62,8 @@ pub struct MarkerGaps {
     pub spline: usize,
     /// Stretches still missing, with why.
     pub unfilled: Vec<(FrameSpan, Unfilled)>,
+    /// The stretches missing before filling (for the share of each furi filled).
+    pub runs: Vec<FrameSpan>,
 }
 
 impl MarkerGaps {
@@ -90,6 +92,12 @@ impl MarkerGaps {
             filled: self.filled(),
             unfilled_frames: self.unfilled_frames(),
             method: self.method().to_string(),
+            gaps: self.runs.iter().map(|s| [s.start.0, s.end.0]).collect(),
+            unfilled: self
+                .unfilled
+                .iter()
+                .map(|(s, _)| [s.start.0, s.end.0])
+                .collect(),
         }
     }
 }
@@ -120,6 +128,11 @@ pub fn fill_gaps(
             rigid: 0,
             spline: 0,
             unfilled: Vec::new(),
+            runs: if missing[m] > 0 {
+                missing_runs(&recording.trajectory(m))
+            } else {
+                Vec::new()
+            },
         })
         .collect();
 
@@ -548,7 +561,9 @@ mod tests {
                 marker: "a".into(),
                 filled: 20,
                 unfilled_frames: 0,
-                method: "spline".into()
+                method: "spline".into(),
+                gaps: vec![[100, 120]],
+                unfilled: Vec::new(),
             }]
         );
         let worst = (100..120)
@@ -607,7 +622,9 @@ mod tests {
                 marker: "b".into(),
                 filled: 0,
                 unfilled_frames: 51,
-                method: "none".into()
+                method: "none".into(),
+                gaps: vec![[80, 131]],
+                unfilled: vec![[80, 131]],
             }
         );
         assert!(

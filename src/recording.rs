@@ -217,6 +217,45 @@ impl SourceMeta {
 /// The highest frame rate a recording may have.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
 
+/// No capture volume is this large (millimetres from the origin, on any axis): a
+/// coordinate beyond it is a damaged value, not a position.
+pub const MAX_COORDINATE_MM: f32 = 100_000.0;
+
+/// Positions with every sample beyond any capture volume (|x| > 100 m on an axis, or
+/// a value too large for the file's numbers) made missing, with a warning that says
+/// how many; NaN stays missing without one.
+fn within_capture_volume(positions: Vec<Vec3>, warnings: &mut Vec<String>) -> Vec<Vec3> {
+    let mut beyond = 0usize;
+    let mut largest = 0.0f64;
+    let positions: Vec<Vec3> = positions
+        .into_iter()
+        .map(|p| {
+            if p.is_nan() {
+                return Vec3::NAN;
+            }
+            let reach = p.abs().max_element();
+            if reach > MAX_COORDINATE_MM {
+                beyond += 1;
+                largest = largest.max(f64::from(reach));
+                return Vec3::NAN;
+            }
+            p
+        })
+        .collect();
+    if beyond > 0 {
+        let size = if largest.is_finite() {
+            format!("up to {largest:.3e} mm")
+        } else {
+            "too large for a number".to_string()
+        };
+        warnings.push(format!(
+            "{beyond} sample{} beyond any capture volume (more than 100 m from the origin, {size}) read as missing",
+            if beyond == 1 { "" } else { "s" }
+        ));
+    }
+    positions
+}
+
 /// Marker trajectories: `frames` samples of `labels.len()` markers at `rate`.
 ///
 /// A missing sample (occlusion) is stored as NaN in all three coordinates and read
@@ -267,10 +306,8 @@ impl Recording {
         if frames == 0 {
             return Err(ReadError::invalid("no frames"));
         }
-        let positions = positions
-            .into_iter()
-            .map(|p| if p.is_finite() { p } else { Vec3::NAN })
-            .collect();
+        let mut meta = meta;
+        let positions = within_capture_volume(positions, &mut meta.warnings);
         Ok(Recording {
             rate,
             labels,

@@ -30,7 +30,18 @@ pub struct SessionInfo {
     pub frames: usize,
     pub duration_s: f64,
     pub marker_set: String,
+    /// Where the marker set came from: "given" (furi.toml or `--markers`), "chosen
+    /// from the labels", or the default. Empty in reports made before it was kept.
+    #[serde(default)]
+    pub marker_set_source: String,
+    /// How many markers the file holds (0 in older reports).
+    #[serde(default)]
+    pub markers: usize,
     pub up: String,
+    /// Which rule decided the vertical axis ("given", "furi CSV is y up", "standing
+    /// pose: ...", "declared by the file"). Empty in older reports.
+    #[serde(default)]
+    pub up_source: String,
     /// What gap filling did, per marker.
     pub gaps: Vec<GapNote>,
 }
@@ -41,6 +52,13 @@ pub struct GapNote {
     pub filled: usize,
     pub unfilled_frames: usize,
     pub method: String,
+    /// The marker's missing stretches before filling, session frames `[first, one
+    /// past the last]` (empty in older reports).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gaps: Vec<[usize; 2]>,
+    /// The stretches still missing after filling, the same way.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unfilled: Vec<[usize; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,8 +92,11 @@ pub struct FuriResult {
     pub name: String,
     pub present: bool,
     pub confidence: f64,
-    /// Seconds from the session's first frame.
+    /// Seconds from the session's first frame; NaN (null in the JSON) for an absent
+    /// furi, which is nowhere.
+    #[serde(with = "nan_as_null")]
     pub start_s: f64,
+    #[serde(with = "nan_as_null")]
     pub end_s: f64,
     pub duration_s: f64,
     pub teacher_duration_s: f64,
@@ -168,12 +189,12 @@ impl Report {
         );
         for f in &self.furi {
             out.push_str(&format!(
-                "{},{},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.5},{:.1}\n",
+                "{},{},{:.3},{},{},{:.4},{:.4},{:.4},{:.2},{:.5},{:.1}\n",
                 csv_field(&f.name),
                 f.present,
                 f.confidence,
-                f.start_s,
-                f.end_s,
+                csv_time(f.start_s),
+                csv_time(f.end_s),
                 f.duration_s,
                 f.teacher_duration_s,
                 f.duration_diff_s,
@@ -183,6 +204,83 @@ impl Report {
             ));
         }
         out
+    }
+}
+
+/// A time that may be undefined: NaN in memory, null in the JSON (older reports' 0
+/// is read as it is).
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}
+
+/// A time to four decimals, empty where there is none (an absent furi).
+fn csv_time(t: f64) -> String {
+    if t.is_finite() {
+        format!("{t:.4}")
+    } else {
+        String::new()
+    }
+}
+
+/// How much of a furi's samples gap filling made up, and how much is still missing:
+/// shares of all its samples (frames x markers), and the marker most made up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Quality {
+    pub filled: f64,
+    pub missing: f64,
+    /// The marker with the most samples filled or missing in the furi: its label,
+    /// and its filled and missing shares of the furi's frames.
+    pub worst: Option<(String, f64, f64)>,
+}
+
+/// Frames of `spans` (`[first, one past the last]`) inside `[a, b)`.
+fn overlap(spans: &[[usize; 2]], a: usize, b: usize) -> usize {
+    spans
+        .iter()
+        .map(|&[s, e]| e.min(b).saturating_sub(s.max(a)))
+        .sum()
+}
+
+impl Report {
+    /// The data quality inside a present furi; None for an absent one or a report
+    /// made before furi kept the gaps' places.
+    pub fn quality(&self, furi: &FuriResult) -> Option<Quality> {
+        let markers = self.session.markers;
+        if !furi.present || markers == 0 {
+            return None;
+        }
+        let (a, b) = (furi.start_frame, furi.end_frame + 1);
+        let frames = b.saturating_sub(a).max(1);
+        let mut filled = 0;
+        let mut missing = 0;
+        let mut worst: Option<(String, usize, usize)> = None;
+        for g in &self.session.gaps {
+            let left = overlap(&g.unfilled, a, b);
+            let made_up = overlap(&g.gaps, a, b).saturating_sub(left);
+            filled += made_up;
+            missing += left;
+            if made_up + left > 0 && worst.as_ref().is_none_or(|w| w.1 + w.2 < made_up + left) {
+                worst = Some((g.marker.clone(), made_up, left));
+            }
+        }
+        let samples = (frames * markers) as f64;
+        Some(Quality {
+            filled: filled as f64 / samples,
+            missing: missing as f64 / samples,
+            worst: worst.map(|(m, f, l)| (m, f as f64 / frames as f64, l as f64 / frames as f64)),
+        })
     }
 }
 

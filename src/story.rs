@@ -74,6 +74,44 @@ pub struct Story {
     pub name: String,
     pub dir: PathBuf,
     pub references: Vec<Reference>,
+    /// What was odd in the folder itself (an entry named like a marker file that is
+    /// not a file), each naming the entry.
+    pub folder_warnings: Vec<String>,
+}
+
+impl Story {
+    /// Every warning of the teacher's folder and files, each naming its file: what
+    /// a session's report lists besides its own.
+    pub fn warnings(&self) -> Vec<String> {
+        let files = self.references.iter().flat_map(|r| {
+            r.prepared
+                .warnings
+                .iter()
+                .map(move |w| format!("teacher file {}: {w}", r.file.display()))
+        });
+        self.folder_warnings.iter().cloned().chain(files).collect()
+    }
+}
+
+/// Entries of a story folder named like marker files that are not files (a folder
+/// `02_x.csv`): skipped, and said so.
+fn entries_not_files(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut out: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| is_marker_file(p) && !p.is_file())
+        .map(|p| {
+            format!(
+                "{}: named like a teacher file but not a file (a folder?): skipped",
+                p.display()
+            )
+        })
+        .collect();
+    out.sort();
+    out
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -216,6 +254,7 @@ pub fn load_story_within(
         name,
         dir: dir.to_path_buf(),
         references,
+        folder_warnings: entries_not_files(dir),
     })
 }
 
