@@ -46,6 +46,68 @@ pub fn take_name(stem: &str) -> TakeName {
     }
 }
 
+/// A lab's own naming of takes, from furi.toml's `[students] pattern`: literal text
+/// with `{student}` and `{take}` in it, as `"{student}_{take}"` or
+/// `"{take}-{student}"`; a `{take}` is what follows or precedes the student.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StemPattern {
+    /// The literal text before, between and after the two fields.
+    parts: [String; 3],
+    student_first: bool,
+}
+
+impl StemPattern {
+    pub fn parse(text: &str) -> Result<StemPattern, String> {
+        let (s, t) = match (text.find("{student}"), text.find("{take}")) {
+            (Some(s), Some(t)) => (s, t),
+            _ => return Err(format!("'{text}' must hold {{student}} and {{take}}")),
+        };
+        let student_first = s < t;
+        let (first, first_len, second, second_len) = if student_first {
+            (s, 9, t, 6)
+        } else {
+            (t, 6, s, 9)
+        };
+        let between = &text[first + first_len..second];
+        if between.is_empty() {
+            return Err(format!(
+                "'{text}': {{student}} and {{take}} need something between them"
+            ));
+        }
+        Ok(StemPattern {
+            parts: [
+                text[..first].to_string(),
+                between.to_string(),
+                text[second + second_len..].to_string(),
+            ],
+            student_first,
+        })
+    }
+
+    /// The student and the take of a stem, when the stem has this shape.
+    pub fn split(&self, stem: &str) -> Option<TakeName> {
+        let [before, between, after] = &self.parts;
+        let inner = stem.strip_prefix(before.as_str())?.strip_suffix(after.as_str())?;
+        let (a, b) = inner.split_once(between.as_str())?;
+        if a.is_empty() || b.is_empty() {
+            return None;
+        }
+        let (student, take) = if self.student_first { (a, b) } else { (b, a) };
+        Some(TakeName {
+            student: student.to_string(),
+            take: take.to_string(),
+        })
+    }
+}
+
+/// The student and take of a stem: by the lab's pattern when it has one and the stem
+/// fits it, else by [`take_name`].
+pub fn take_name_with(stem: &str, pattern: Option<&StemPattern>) -> TakeName {
+    pattern
+        .and_then(|p| p.split(stem))
+        .unwrap_or_else(|| take_name(stem))
+}
+
 /// The file stem of a student's page: the student's name, `takes` for takes that
 /// name no student.
 pub fn page_stem(student: &str) -> String {
@@ -84,5 +146,23 @@ mod tests {
         assert_eq!(take_name("solo").number(), None);
         assert_eq!(page_stem(""), "takes");
         assert_eq!(page_stem("s1"), "s1");
+    }
+
+    #[test]
+    fn a_lab_pattern_names_the_student() {
+        let p = StemPattern::parse("{student}_{take}").unwrap();
+        assert_eq!(
+            take_name_with("kenji_t3", Some(&p)),
+            TakeName {
+                student: "kenji".into(),
+                take: "t3".into()
+            }
+        );
+        let p = StemPattern::parse("{take}-{student}").unwrap();
+        assert_eq!(take_name_with("2024a-anna", Some(&p)).student, "anna");
+        // A stem of another shape falls back to the usual rule.
+        assert_eq!(take_name_with("s1_take2", Some(&p)).student, "s1");
+        assert!(StemPattern::parse("{student}{take}").is_err());
+        assert!(StemPattern::parse("{student}").is_err());
     }
 }

@@ -11,9 +11,16 @@
 //! max_gap = 0.25       # seconds
 //! lowpass = 6.0        # Hz
 //! criterion = "features"   # or "anchored"
+//!
+//! [watch]
+//! settle = 0.75        # seconds a file must be left alone before it is complete
+//!
+//! [students]
+//! pattern = "{student}_{take}"   # how a session's file stem names its student
 //! ```
 //!
-//! `--markers` on the command line wins over `[markers]`.
+//! `--markers` on the command line wins over `[markers]`. The command line reads the
+//! same file for a session inside a capture folder ([`folder_options`]).
 
 use super::gate::WorkerGate;
 use crate::analysis::{Criterion, Options};
@@ -54,6 +61,55 @@ struct FuriToml {
     markers: Option<MarkerSetFile>,
     #[serde(default)]
     analysis: AnalysisTable,
+    #[serde(default)]
+    watch: WatchTable,
+    #[serde(default)]
+    students: StudentsTable,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WatchTable {
+    settle: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudentsTable {
+    pattern: Option<String>,
+}
+
+/// How long a file must be left alone after its writer closed it before it is taken
+/// as complete (native events), and before a file that does not parse is an error.
+pub const DEFAULT_SETTLE: Duration = Duration::from_millis(750);
+
+/// Everything a furi.toml sets.
+#[derive(Clone, Debug)]
+pub struct FolderConfig {
+    pub options: Options,
+    pub settle: Duration,
+    /// `[students] pattern`, checked.
+    pub student_pattern: Option<crate::students::StemPattern>,
+}
+
+impl Default for FolderConfig {
+    fn default() -> Self {
+        FolderConfig {
+            options: Options::default(),
+            settle: DEFAULT_SETTLE,
+            student_pattern: None,
+        }
+    }
+}
+
+/// A capture folder's configuration as the watcher loaded it.
+#[derive(Clone, Debug, Default)]
+pub struct LoadedConfig {
+    pub config: FolderConfig,
+    /// Why furi.toml could not be used (the defaults are), whole.
+    pub error: Option<String>,
+    /// Whether a furi.toml was read (and used).
+    pub from_file: bool,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -68,7 +124,31 @@ struct AnalysisTable {
 
 /// The options a furi.toml text gives, or the one-line reason it is wrong.
 pub fn parse_furi_toml(text: &str) -> Result<Options, String> {
+    parse_config(text).map(|c| c.options)
+}
+
+/// Everything a furi.toml text sets, or the one-line reason it is wrong.
+pub fn parse_config(text: &str) -> Result<FolderConfig, String> {
     let file: FuriToml = toml::from_str(text).map_err(|e| crate::error::toml_message(text, &e))?;
+    let settle = match file.watch.settle {
+        None => DEFAULT_SETTLE,
+        Some(s) if s.is_finite() && (0.0..=600.0).contains(&s) => Duration::from_secs_f64(s),
+        Some(_) => return Err("[watch] settle must be 0 to 600 seconds".into()),
+    };
+    let student_pattern = match &file.students.pattern {
+        None => None,
+        Some(p) => Some(
+            crate::students::StemPattern::parse(p).map_err(|e| format!("[students] pattern: {e}"))?,
+        ),
+    };
+    Ok(FolderConfig {
+        options: analysis_options(&file)?,
+        settle,
+        student_pattern,
+    })
+}
+
+fn analysis_options(file: &FuriToml) -> Result<Options, String> {
     let mut options = Options::default();
     if let Some(markers) = &file.markers {
         options.markers =
@@ -110,24 +190,87 @@ pub fn parse_furi_toml(text: &str) -> Result<Options, String> {
 /// `--markers` over them. A furi.toml that cannot be used gives the defaults and its
 /// error, to be shown.
 pub fn load_options(config: &Path, markers: Option<&MarkerSet>) -> (Options, Option<String>) {
-    let (mut options, error) = match read_inside(config) {
-        Ok(text) => match parse_furi_toml(&text) {
-            Ok(o) => (o, None),
-            Err(e) => (
-                Options::default(),
-                Some(format!("furi.toml: {e} (defaults used)")),
-            ),
+    let loaded = load_config(config, markers);
+    (loaded.config.options, loaded.error)
+}
+
+/// [`load_options`] with the rest of furi.toml (settle time, student pattern).
+pub fn load_config(config: &Path, markers: Option<&MarkerSet>) -> LoadedConfig {
+    let mut loaded = match read_inside(config) {
+        Ok(text) => match parse_config(&text) {
+            Ok(c) => LoadedConfig {
+                config: c,
+                error: None,
+                from_file: true,
+            },
+            Err(e) => LoadedConfig {
+                error: Some(format!("furi.toml: {e} (defaults used)")),
+                ..LoadedConfig::default()
+            },
         },
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Options::default(), None),
-        Err(e) => (
-            Options::default(),
-            Some(format!("furi.toml: cannot read: {e} (defaults used)")),
-        ),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => LoadedConfig::default(),
+        Err(e) => LoadedConfig {
+            error: Some(format!("furi.toml: cannot read: {e} (defaults used)")),
+            ..LoadedConfig::default()
+        },
     };
     if let Some(m) = markers {
-        options.markers = Some(m.clone());
+        loaded.config.options.markers = Some(m.clone());
     }
-    (options, error)
+    loaded
+}
+
+/// The capture folder a file or folder is in: the nearest folder at or above it that
+/// holds it under `sessions/` or `teacher/`, or that has a `teacher/` folder itself
+/// (a capture folder given as it is). None outside any.
+pub fn capture_folder_of(path: &Path) -> Option<PathBuf> {
+    let path = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().ok()?.join(path)
+    };
+    if path.is_dir() && path.join(super::layout::TEACHER).is_dir() {
+        return Some(path);
+    }
+    let mut child: Option<&Path> = None;
+    for dir in path.ancestors() {
+        if let Some(c) = child
+            && let Some(name) = c.file_name().and_then(|n| n.to_str())
+            && (name == super::layout::SESSIONS || name == super::layout::TEACHER)
+            && dir.join(super::layout::TEACHER).is_dir()
+        {
+            return Some(dir.to_path_buf());
+        }
+        child = Some(dir);
+    }
+    None
+}
+
+/// The furi.toml the command line uses for `path` (a session, a teacher folder or a
+/// capture folder): its capture folder's, read strictly (a furi.toml that cannot be
+/// used is an error naming it, not a silent default). `Ok(None)` when the path is in
+/// no capture folder or the folder has no furi.toml. `furi eval` and `furi analyze`
+/// share it, so the command line scores a file as the watcher does.
+pub fn folder_options(path: &Path) -> Result<Option<(PathBuf, FolderConfig)>, String> {
+    let Some(folder) = capture_folder_of(path) else {
+        return Ok(None);
+    };
+    let config = folder.join(CONFIG_NAME);
+    match read_inside(&config) {
+        Ok(text) => parse_config(&text)
+            .map(|c| Some((config.clone(), c)))
+            .map_err(|e| format!("{}: {e}", shown(&config))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: cannot read: {e}", shown(&config))),
+    }
+}
+
+const CONFIG_NAME: &str = super::layout::CONFIG;
+
+/// A path as the user would write it: relative to the working folder when under it.
+fn shown(path: &Path) -> String {
+    let here = std::env::current_dir().unwrap_or_default();
+    path.strip_prefix(&here).unwrap_or(path).display().to_string()
 }
 
 /// The file's text, unless it is a symbolic link out of its folder (the capture

@@ -51,6 +51,12 @@ pub enum WatchEvent {
     Config {
         options: Arc<Options>,
         error: Option<String>,
+        /// Whether the options are furi.toml's (else the defaults).
+        from_file: bool,
+        /// How long a file is left alone before it is complete (`[watch] settle`).
+        settle: Duration,
+        /// How the lab's file stems name their student (`[students] pattern`).
+        students: Option<crate::students::StemPattern>,
     },
     /// The stories there are (folders under teacher/).
     Stories(Vec<String>),
@@ -108,6 +114,9 @@ pub struct AnalyseJob {
     pub stories: Vec<StoryRef>,
     pub options: Arc<Options>,
     pub layout: CaptureLayout,
+    /// A file that does not parse and was changed within this long is not broken
+    /// yet: its writer may only have paused.
+    pub settle: Duration,
 }
 
 /// A session file and how it is read, to find the poses of its report's furi again
@@ -169,6 +178,10 @@ pub enum Outcome {
         write_error: Option<String>,
     },
     Failed(String),
+    /// The file did not read, but it grew while it was read or was changed only
+    /// moments ago: a writer that paused, not an error yet. Tried again after `wait`
+    /// (the reason is for the log).
+    Unsettled { reason: String, wait: Duration },
     /// Cancelled, or the file changed while it was analysed.
     Cancelled,
     /// The file disappeared.

@@ -17,6 +17,10 @@ use std::time::Duration;
 /// How long a failed report write waits before it is tried again.
 pub const WRITE_RETRY: Duration = Duration::from_secs(10);
 
+/// The least wait before a file that did not parse while it may still have been
+/// written is tried again.
+const RECHECK_LEAST: Duration = Duration::from_millis(200);
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
     /// The file is still being written.
@@ -56,6 +60,8 @@ pub struct Session {
     pub write: WriteState,
     /// The report was loaded from reports/, not made in this run.
     pub from_report: bool,
+    /// A file that did not parse while its writer may have paused is tried again then.
+    pub recheck_at: Option<Duration>,
 }
 
 impl Session {
@@ -92,6 +98,10 @@ pub struct Sessions {
     config_generation: u64,
     configured: bool,
     options: Arc<Options>,
+    /// Whether `options` are furi.toml's.
+    options_from_file: bool,
+    settle: Duration,
+    students: Option<crate::students::StemPattern>,
     next_job: u64,
     seen: u64,
 }
@@ -106,9 +116,27 @@ impl Sessions {
             config_generation: 0,
             configured: false,
             options: Arc::new(Options::default()),
+            options_from_file: false,
+            settle: super::config::DEFAULT_SETTLE,
+            students: None,
             next_job: 1,
             seen: 0,
         }
+    }
+
+    /// Whether the options in effect are furi.toml's (else the defaults).
+    pub fn options_from_file(&self) -> bool {
+        self.options_from_file
+    }
+
+    /// furi.toml's settle time.
+    pub fn settle(&self) -> Duration {
+        self.settle
+    }
+
+    /// furi.toml's pattern for students' names, if any.
+    pub fn student_pattern(&self) -> Option<&crate::students::StemPattern> {
+        self.students.as_ref()
     }
 
     pub fn layout(&self) -> &CaptureLayout {
@@ -208,10 +236,13 @@ impl Sessions {
                 job: None,
                 write: WriteState::Written,
                 from_report: false,
+                recheck_at: None,
             });
         if row.seen == seen {
             self.seen += 1;
         }
+        // The watcher has news of the file: it decides when it is complete again.
+        row.recheck_at = None;
         row.folder_story = story;
         if stamp.is_some() {
             row.stamp = stamp;
@@ -222,8 +253,17 @@ impl Sessions {
     pub fn on_watch(&mut self, event: WatchEvent, _now: Duration) -> Vec<Effect> {
         let mut out = Vec::new();
         match event {
-            WatchEvent::Config { options, .. } => {
+            WatchEvent::Config {
+                options,
+                from_file,
+                settle,
+                students,
+                ..
+            } => {
                 self.options = options;
+                self.options_from_file = from_file;
+                self.settle = settle;
+                self.students = students;
                 if self.configured {
                     self.config_generation += 1;
                     self.resubmit(|_| true, &mut out);
@@ -317,6 +357,13 @@ impl Sessions {
                             },
                         };
                     }
+                    Outcome::Unsettled { wait, .. } => {
+                        row.job = None;
+                        row.status = Status::Waiting;
+                        // Tried again once the file has been left alone long enough,
+                        // unless the watcher sees it change first.
+                        row.recheck_at = Some(now + wait.max(RECHECK_LEAST));
+                    }
                     Outcome::Failed(reason) => {
                         row.job = None;
                         // The old report described the file as it was; it is not kept.
@@ -364,8 +411,33 @@ impl Sessions {
         out
     }
 
-    /// Retries of report writes that are due.
+    /// Retries of report writes and files to look at again that are due.
     pub fn tick(&mut self, now: Duration) -> Vec<Effect> {
+        let mut out = self.rechecks(now);
+        out.extend(self.write_retries(now));
+        out
+    }
+
+    /// Files that did not parse while they may have been written, analysed again now
+    /// that they were left alone.
+    fn rechecks(&mut self, now: Duration) -> Vec<Effect> {
+        let due: Vec<PathBuf> = self
+            .rows
+            .values()
+            .filter(|s| s.recheck_at.is_some_and(|t| t <= now))
+            .map(|s| s.path.clone())
+            .collect();
+        let mut out = Vec::new();
+        for path in due {
+            if let Some(row) = self.rows.get_mut(&path) {
+                row.recheck_at = None;
+            }
+            self.submit(&path, &mut out);
+        }
+        out
+    }
+
+    fn write_retries(&mut self, now: Duration) -> Vec<Effect> {
         let due: Vec<PathBuf> = self
             .rows
             .values()
@@ -418,17 +490,16 @@ impl Sessions {
 
     /// When `tick` has something to do next.
     pub fn next_deadline(&self) -> Option<Duration> {
-        self.rows
-            .values()
-            .filter_map(|s| match s.write {
-                WriteState::Failed {
-                    retry_at,
-                    job: None,
-                    ..
-                } => Some(retry_at),
-                _ => None,
-            })
-            .min()
+        let retries = self.rows.values().filter_map(|s| match s.write {
+            WriteState::Failed {
+                retry_at,
+                job: None,
+                ..
+            } => Some(retry_at),
+            _ => None,
+        });
+        let rechecks = self.rows.values().filter_map(|s| s.recheck_at);
+        retries.chain(rechecks).min()
     }
 
     fn resubmit(&mut self, which: impl Fn(&Session) -> bool, out: &mut Vec<Effect>) {
@@ -483,6 +554,7 @@ impl Sessions {
                     stories,
                     options,
                     layout,
+                    settle: self.settle,
                 }));
             }
             Err(reason) => {
@@ -515,6 +587,9 @@ pub(crate) mod tests {
             WatchEvent::Config {
                 options: Arc::new(Options::default()),
                 error: None,
+                from_file: false,
+                settle: crate::app::config::DEFAULT_SETTLE,
+                students: None,
             },
             t(0),
         );
@@ -551,7 +626,10 @@ pub(crate) mod tests {
                 frames: 1200,
                 duration_s: 10.0,
                 marker_set: "paper32".into(),
+                marker_set_source: "chosen from the labels".into(),
+                markers: 32,
                 up: "+y".into(),
+                up_source: "furi CSV is y up".into(),
                 gaps: Vec::new(),
             },
             story: StoryInfo {
@@ -710,6 +788,9 @@ pub(crate) mod tests {
             WatchEvent::Config {
                 options: Arc::new(Options::default()),
                 error: None,
+                from_file: false,
+                settle: crate::app::config::DEFAULT_SETTLE,
+                students: None,
             },
             t(4),
         );

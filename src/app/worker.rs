@@ -341,7 +341,13 @@ impl Lane {
         if cancel.load(Ordering::Relaxed) {
             return Outcome::Cancelled;
         }
+        let unreadable = matches!(session, Some(Err(_)));
         let (Some((story_name, mut report, story)), Some(Ok(session))) = (best, session) else {
+            if unreadable && let Some(wait) = still_written(&job.session, before, job.settle) {
+                let reason = errors.join("; ");
+                log::info!("{}: not complete yet ({reason})", job.layout.display(&job.session));
+                return Outcome::Unsettled { reason, wait };
+            }
             return Outcome::Failed(if errors.is_empty() {
                 "no story to analyse against".into()
             } else {
@@ -356,6 +362,7 @@ impl Lane {
         }
         // The stamp taken before reading, so the report is current exactly for that content.
         before.record_in(&mut report);
+        relative_to_capture_folder(&mut report, &job.layout);
         let paths = job.layout.report_paths(&job.session, &story_name);
         let figures = skeleton::story_figures(&report, &session, &story);
         drop(session);
@@ -437,6 +444,33 @@ impl Lane {
     }
 }
 
+/// How long after its last change a session that does not read is still taken as
+/// being written (its writer paused between chunks): four settle times, 3 s at least.
+pub fn read_error_grace(settle: std::time::Duration) -> std::time::Duration {
+    (settle * 4).max(std::time::Duration::from_secs(3))
+}
+
+/// Whether a session that did not read may still be being written: it changed while
+/// it was read, or its last change is within [`read_error_grace`]. Then, how long
+/// to wait before trying again.
+fn still_written(
+    path: &Path,
+    before: FileStamp,
+    settle: std::time::Duration,
+) -> Option<std::time::Duration> {
+    let now = FileStamp::of_path(path).ok()?;
+    let grace = read_error_grace(settle);
+    if now != before {
+        return Some(settle);
+    }
+    let modified = std::time::UNIX_EPOCH
+        + std::time::Duration::from_millis(u64::try_from(now.modified_ms?).ok()?);
+    let age = std::time::SystemTime::now()
+        .duration_since(modified)
+        .unwrap_or_default();
+    (age < grace).then(|| grace - age)
+}
+
 /// Writes a session's report files, then its student's page.
 fn write_all(
     report: &Report,
@@ -446,6 +480,29 @@ fn write_all(
 ) -> Result<(), String> {
     pages::write_report(report, paths, page)?;
     pages::write_student_page(report, layout, paths).map(|_| ())
+}
+
+/// The report's paths made relative to the capture folder (`sessions/...`,
+/// `teacher/<story>/...`), so that the report finds its files again from any working
+/// folder and after the folder is moved; its warnings name files the same way.
+pub fn relative_to_capture_folder(report: &mut Report, layout: &CaptureLayout) {
+    let relative = |path: &str| -> String {
+        Path::new(path)
+            .strip_prefix(&layout.root)
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|_| path.to_string())
+    };
+    report.session.file = relative(&report.session.file);
+    report.story.dir = relative(&report.story.dir);
+    for r in &mut report.story.references {
+        r.file = relative(&r.file);
+    }
+    let root = format!("{}/", layout.root.display());
+    if root != "/" {
+        for w in &mut report.warnings {
+            *w = w.replace(&root, "");
+        }
+    }
 }
 
 /// The file of one of a report's teacher references: by its name in the story's
@@ -458,7 +515,13 @@ pub fn reference_file(
     layout: &CaptureLayout,
 ) -> Option<PathBuf> {
     let here = layout.story_dir(&report.story.name);
-    report::locate(&reference.file, &[&here, Path::new(&report.story.dir)])
+    // Recorded relative to the capture folder (or, by older runs, to their working
+    // folder, or absolute).
+    let recorded_dir = layout.root.join(&report.story.dir);
+    report::locate(
+        &reference.file,
+        &[&here, &recorded_dir, Path::new(&report.story.dir)],
+    )
 }
 
 /// An error as one line for a session's row: without the session's own path (the row

@@ -235,7 +235,7 @@ fn record(app: &App, event: &AppEvent, log: &mut Log) {
                     log.write_errors.extend(write_error.clone());
                 }
                 Outcome::Failed(reason) => log.failed.entry(p).or_default().push(reason.clone()),
-                Outcome::Cancelled | Outcome::Gone => {}
+                Outcome::Cancelled | Outcome::Gone | Outcome::Unsettled { .. } => {}
             }
         }
         AppEvent::Worker(WorkerEvent::Written { error: None, .. }) => log.written_after_retry += 1,

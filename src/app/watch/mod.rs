@@ -9,7 +9,7 @@
 pub mod readiness;
 pub mod scan;
 
-use super::config::{WatchSettings, load_options};
+use super::config::{DEFAULT_SETTLE, WatchSettings, load_config};
 use super::event::{AppEvent, WatchEvent, WatcherMode};
 use super::layout::{CaptureLayout, Kind, ReportPaths};
 use super::stamp::FileStamp;
@@ -120,6 +120,8 @@ struct Watcher {
     root_missing: bool,
     /// The receiver of our events is gone: stop.
     closed: bool,
+    /// furi.toml's `[watch] settle`, for native events.
+    settle: Duration,
 }
 
 impl Watcher {
@@ -143,6 +145,7 @@ impl Watcher {
             root_identity: None,
             root_missing: false,
             closed: false,
+            settle: DEFAULT_SETTLE,
         }
     }
 
@@ -230,15 +233,28 @@ impl Watcher {
     }
 
     fn send_config(&mut self) {
-        let (options, error) =
-            load_options(&self.layout.config_path(), self.settings.markers.as_ref());
-        if let Some(e) = &error {
+        let loaded = load_config(&self.layout.config_path(), self.settings.markers.as_ref());
+        if let Some(e) = &loaded.error {
             log::warn!("{e}");
         }
+        self.settle = loaded.config.settle;
+        if self.mode == WatcherMode::Native {
+            self.readiness.set_config(self.native_readiness());
+        }
         self.send(WatchEvent::Config {
-            options: Arc::new(options),
-            error,
+            options: Arc::new(loaded.config.options),
+            error: loaded.error,
+            from_file: loaded.from_file,
+            settle: loaded.config.settle,
+            students: loaded.config.student_pattern,
         });
+    }
+
+    fn native_readiness(&self) -> ReadinessConfig {
+        ReadinessConfig {
+            settle: self.settle,
+            ..ReadinessConfig::native()
+        }
     }
 
     /// Native events unless polling was asked for or native events cannot be had.
@@ -252,7 +268,7 @@ impl Watcher {
             None => match self.start_native() {
                 Ok(d) => {
                     self.native = Some(d);
-                    self.readiness.set_config(ReadinessConfig::native());
+                    self.readiness.set_config(self.native_readiness());
                     WatcherMode::Native
                 }
                 Err(reason) => {
