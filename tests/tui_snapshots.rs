@@ -1,6 +1,11 @@
-//! Rendered frames of the TUI on ratatui's TestBackend, at 80x24 and 120x40. The
+//! Rendered frames of the TUI on ratatui's TestBackend, at 80x24, 120x40 and 200x50,
+//! in full colour, with the 16 base colours and without colour (`NO_COLOR`). The
 //! state is driven by scripted watcher and worker events with injected time; the
 //! reports are fixtures built here (the data the panes render), not analysis results.
+//!
+//! The styled snapshots (`*_nocolor_*`, `*_16colours_*`) give each row's text and then,
+//! indented, its styled runs: `columns style`, the style being its colours and
+//! modifiers (`rev` reverse video, `bold`, `ul` underline).
 
 use furi::analysis::Options;
 use furi::app::event::{
@@ -9,7 +14,8 @@ use furi::app::event::{
 };
 use furi::app::layout::CaptureLayout;
 use furi::app::stamp::FileStamp;
-use furi::app::tui::state::App;
+use furi::app::tui::state::{App, View};
+use furi::app::tui::theme::ColorMode;
 use furi::app::tui::ui;
 use furi::body_frame::BodyPos;
 use furi::marker_set::Role;
@@ -26,7 +32,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 const DIR: &str = "/lab/capture";
-const SIZES: [(u16, u16); 2] = [(80, 24), (120, 40)];
+const SIZES: [(u16, u16); 3] = [(80, 24), (120, 40), (200, 50)];
 const POINTS: usize = 60;
 
 fn session(rel: &str) -> PathBuf {
@@ -149,7 +155,10 @@ fn report(file: &str, story: &str, duration: f64, specs: &[FuriSpec]) -> Arc<Rep
             frames: (duration * rate) as usize,
             duration_s: duration,
             marker_set: "paper32".into(),
+            marker_set_source: "chosen from the labels".into(),
+            markers: 32,
             up: "+y".into(),
+            up_source: "furi CSV is y up".into(),
             gaps: Vec::new(),
         },
         story: StoryInfo {
@@ -327,6 +336,9 @@ fn app(size: (u16, u16)) -> App {
         AppEvent::Watch(WatchEvent::Config {
             options: Arc::new(Options::default()),
             error: None,
+            from_file: false,
+            settle: Duration::from_millis(750),
+            students: None,
         }),
         t(0),
     );
@@ -587,13 +599,17 @@ fn config_error_and_polling_fallback_show_in_the_status_line() {
         AppEvent::Watch(WatchEvent::Config {
             options: Arc::new(Options::default()),
             error,
+            from_file: false,
+            settle: Duration::from_millis(750),
+            students: None,
         }),
         t(2),
     );
     let frame = render(&app, size);
     assert!(frame.contains("polling 2s (fallback)"), "{frame}");
+    // Shortened, not cut; `d` shows it whole.
     assert!(
-        frame.contains("furi.toml: [analysis] unknown criterion"),
+        frame.contains("furi.toml cannot be used: defaults (d)"),
         "{frame}"
     );
     snapshot("config_error", &app, size);
@@ -657,4 +673,513 @@ fn nothing_is_garbled_at_small_sizes() {
             assert_eq!(line.chars().count(), size.0 as usize + 2, "{line}");
         }
     }
+}
+
+/// The style of a cell as the styled snapshots write it; empty for the default.
+fn style_key(cell: &ratatui::buffer::Cell) -> String {
+    use ratatui::style::{Color, Modifier};
+    let mut parts = Vec::new();
+    if cell.fg != Color::Reset {
+        parts.push(format!("{:?}", cell.fg).to_lowercase());
+    }
+    if cell.bg != Color::Reset {
+        parts.push(format!("on-{:?}", cell.bg).to_lowercase());
+    }
+    for (m, name) in [
+        (Modifier::REVERSED, "rev"),
+        (Modifier::BOLD, "bold"),
+        (Modifier::UNDERLINED, "ul"),
+        (Modifier::ITALIC, "it"),
+        (Modifier::DIM, "dim"),
+    ] {
+        if cell.modifier.contains(m) {
+            parts.push(name.to_string());
+        }
+    }
+    parts.join("+")
+}
+
+/// Each row's text, then its styled runs.
+fn render_styled(app: &App, size: (u16, u16)) -> (String, ratatui::buffer::Buffer) {
+    let mut terminal = Terminal::new(TestBackend::new(size.0, size.1)).unwrap();
+    terminal.draw(|f| ui::draw(app, f)).unwrap();
+    let buf = terminal.backend().buffer().clone();
+    let mut out = String::new();
+    for y in 0..size.1 {
+        let text: String = (0..size.0).map(|x| buf[(x, y)].symbol()).collect();
+        out.push_str(&format!("{y:>2} {text}\n"));
+        let mut runs = Vec::new();
+        let mut x = 0;
+        while x < size.0 {
+            let key = style_key(&buf[(x, y)]);
+            let start = x;
+            while x < size.0 && style_key(&buf[(x, y)]) == key {
+                x += 1;
+            }
+            if !key.is_empty() {
+                runs.push(format!("{start}-{} {key}", x - 1));
+            }
+        }
+        if !runs.is_empty() {
+            out.push_str(&format!("     {}\n", runs.join(", ")));
+        }
+    }
+    (out, buf)
+}
+
+fn styled_snapshot(name: &str, app: &App, size: (u16, u16)) -> ratatui::buffer::Buffer {
+    let (text, buf) = render_styled(app, size);
+    insta::assert_snapshot!(format!("{name}_{}x{}", size.0, size.1), text);
+    buf
+}
+
+/// Defect 3: without colour the selection still shows (reverse video), no cell keeps
+/// a colour (crossterm writes NO_COLOR's colour sequences empty, which resets reverse
+/// video), and the student and teacher lines are told apart in text.
+#[test]
+fn without_colour_the_selection_shows_and_no_colour_is_sent() {
+    use ratatui::style::{Color, Modifier};
+    for size in SIZES {
+        let mut app = finished(size);
+        app.colors = ColorMode::None;
+        let buf = styled_snapshot("finished_nocolor", &app, size);
+        assert!(
+            buf.content
+                .iter()
+                .all(|c| c.fg == Color::Reset && c.bg == Color::Reset),
+            "a colour at {size:?}"
+        );
+        // The selected session's row is in reverse video.
+        let frame = render(&app, size);
+        let (row, _) = frame
+            .lines()
+            .enumerate()
+            .find(|(_, l)| l.contains("take1.csv") && l.contains("53.7"))
+            .unwrap();
+        let reversed = (0..size.0)
+            .filter(|&x| buf[(x, row as u16)].modifier.contains(Modifier::REVERSED))
+            .count();
+        assert!(reversed > 20, "{reversed} reversed cells on the selected row");
+        // The student's and the teacher's traces are labelled.
+        assert!(frame.contains("S ") && frame.contains("T "), "{frame}");
+    }
+}
+
+#[test]
+fn sixteen_colours_only_and_labels_in_the_default_colour() {
+    use ratatui::style::Color;
+    for size in SIZES {
+        let mut app = finished(size);
+        app.colors = ColorMode::Basic;
+        let buf = styled_snapshot("finished_16colours", &app, size);
+        for c in &buf.content {
+            assert!(
+                !matches!(c.fg, Color::Rgb(..) | Color::Indexed(_) | Color::DarkGray),
+                "{:?} at {size:?}",
+                c.fg
+            );
+            assert!(!matches!(c.bg, Color::Rgb(..) | Color::Indexed(_)));
+        }
+    }
+}
+
+/// Two takes of one student in a story with a long name, as the issue found them.
+fn takes_of_a_long_story(size: (u16, u16)) -> App {
+    let mut app = app(size);
+    for (i, rel) in [
+        "story404/student1-take1.csv",
+        "story404/student1-take2.csv",
+        "story404/day2/student1-take3.csv",
+    ]
+    .iter()
+    .enumerate()
+    {
+        app.handle(
+            AppEvent::Watch(WatchEvent::SessionWaiting {
+                path: session(rel),
+                story: Some("story404".into()),
+                stamp: Some(stamp(100 * i as i64)),
+            }),
+            t(1),
+        );
+    }
+    app
+}
+
+/// Defect 2: takes are told apart, the file name first, at every size.
+#[test]
+fn takes_are_told_apart_by_their_file_names() {
+    for size in SIZES {
+        let app = takes_of_a_long_story(size);
+        let frame = render(&app, size);
+        for name in [
+            "student1-take1.csv",
+            "student1-take2.csv",
+            "student1-take3.csv",
+        ] {
+            assert!(frame.contains(name), "{name} at {size:?}: {frame}");
+        }
+        // The sub-folder follows the file name where there is room for it.
+        if size.0 != 120 {
+            assert!(frame.contains("student1-take3.csv · day2"), "{frame}");
+        }
+        snapshot("long_story_takes", &app, size);
+    }
+    // Where nothing else fits, the name is cut in the middle: both ends show.
+    let size = (44, 12);
+    let frame = render(&takes_of_a_long_story(size), size);
+    assert!(
+        frame.contains("student1…ake3.csv") && frame.contains("student1…ake2.csv"),
+        "{frame}"
+    );
+}
+
+fn with_warnings(report: &Report) -> Arc<Report> {
+    let mut r = report.clone();
+    r.warnings = vec![
+        "waist triangle missing at 5.000-11.667 s (400 frames): those frames have no body frame"
+            .into(),
+        "teacher file teacher/hanami/02_sashi.csv: header NumFrames is 2000000000 but the file holds 652 frames; the data is used".into(),
+    ];
+    r.session.gaps = vec![furi::report::GapNote {
+        marker: "20".into(),
+        filled: 30,
+        unfilled_frames: 400,
+        method: "spline".into(),
+        gaps: vec![[600, 1400], [1500, 1530]],
+        unfilled: vec![[600, 1000]],
+    }];
+    Arc::new(r)
+}
+
+fn finished_with_warnings(size: (u16, u16)) -> App {
+    let mut app = app(size);
+    let job = ready(&mut app, "hanami/take1.csv", Some("hanami"), 1_000, t(2));
+    let outcome = Outcome::Analysed {
+        report: with_warnings(&hanami_take1()),
+        story: "hanami".into(),
+        write_error: None,
+    };
+    worker(&mut app, WorkerEvent::Finished { job, outcome }, t(3));
+    app
+}
+
+/// Defect 4 and the details view: a session with warnings has a mark on its row, and
+/// `d` lists them, with the options, sources, teacher spans, gaps and quality.
+#[test]
+fn warnings_are_marked_on_the_row_and_listed_in_the_details() {
+    for size in SIZES {
+        let mut app = finished_with_warnings(size);
+        let frame = render(&app, size);
+        assert!(frame.contains("done !2"), "{frame}");
+        key(&mut app, KeyCode::Char('d'), t(4));
+        assert_eq!(app.view, Some(View::Details));
+        let frame = render(&app, size);
+        for text in [
+            "waist triangle missing",
+            "Options in effect (defaults (no furi.toml))",
+            "paper32 (chosen from the labels)",
+            "+y (furi CSV is y up)",
+            "set by story.toml",
+            "Data quality per furi",
+        ] {
+            if size.1 >= 40 {
+                assert!(frame.contains(text), "{text} at {size:?}: {frame}");
+            }
+        }
+        snapshot("details", &app, size);
+        key(&mut app, KeyCode::Esc, t(5));
+        assert_eq!(app.view, None);
+    }
+    // At 80x24 the view scrolls to the rest.
+    let size = (80, 24);
+    let mut app = finished_with_warnings(size);
+    key(&mut app, KeyCode::Char('d'), t(4));
+    for _ in 0..30 {
+        key(&mut app, KeyCode::Char('j'), t(4));
+    }
+    let frame = render(&app, size);
+    assert!(frame.contains("Data quality per furi"), "{frame}");
+    // 02_sashi (frames 1176 to 2148) holds 224 + 30 frames of marker 20's gaps, all
+    // of them filled: 254 of 973 x 32 samples.
+    assert!(frame.contains("filled 0.8% · missing 0.0%"), "{frame}");
+    snapshot("details_scrolled", &app, size);
+}
+
+/// A furi.toml error is shown whole in the details view, shortened in the status line.
+#[test]
+fn a_furi_toml_error_is_whole_in_the_details() {
+    let size = (80, 24);
+    let mut app = app(size);
+    let error = "furi.toml: [analysis] unknown criterion 'best' (features or anchored) (defaults used)";
+    app.handle(
+        AppEvent::Watch(WatchEvent::Config {
+            options: Arc::new(Options::default()),
+            error: Some(error.into()),
+            from_file: false,
+            settle: Duration::from_millis(750),
+            students: None,
+        }),
+        t(2),
+    );
+    let frame = render(&app, size);
+    let status = frame.lines().last().unwrap();
+    assert!(status.contains("furi.toml cannot be used") || status.contains("furi.toml!"));
+    assert!(status.contains("0 sessions"), "the counts still show: {status}");
+    key(&mut app, KeyCode::Char('d'), t(3));
+    let frame = render(&app, size);
+    assert!(
+        frame.contains("unknown criterion 'best' (features or anchored)"),
+        "{frame}"
+    );
+}
+
+/// Defect 7: numbers are rounded to fit, never cut, and angle names keep both ends.
+#[test]
+fn narrow_panes_round_numbers_and_keep_both_ends_of_names() {
+    let size = (80, 24);
+    let app = finished(size);
+    let frame = render(&app, size);
+    assert!(frame.contains("+14.1%"), "{frame}");
+    assert!(frame.contains("+1.00"), "{frame}");
+    assert!(!frame.contains("-0.00") && !frame.contains("Σ-0.00"), "{frame}");
+    // A pane too narrow for two decimals rounds to one.
+    let size = (60, 24);
+    let frame = render(&finished(size), size);
+    assert!(!frame.contains("+14.") || frame.contains("+14.1%") || frame.contains("+14%"));
+    // Angle names: r_forearm_plane_elev and _azim are told apart.
+    let mut report = (*hanami_take1()).clone();
+    for (k, name) in ["r_forearm_plane_elev", "r_forearm_plane_azim"]
+        .iter()
+        .enumerate()
+    {
+        report.furi[1].traces[k].name = name.to_string();
+        report.furi[1].angles[k].name = name.to_string();
+    }
+    let mut app = app_with(size, Arc::new(report));
+    key(&mut app, KeyCode::Char(']'), t(3));
+    let frame = render(&app, size);
+    assert!(frame.contains("_elev") && frame.contains("_azim"), "{frame}");
+}
+
+/// An app with one analysed session of the given report.
+fn app_with(size: (u16, u16), report: Arc<Report>) -> App {
+    let mut app = app(size);
+    let job = ready(&mut app, "hanami/take1.csv", Some("hanami"), 1_000, t(2));
+    let outcome = Outcome::Analysed {
+        report,
+        story: "hanami".into(),
+        write_error: None,
+    };
+    let effects = worker(&mut app, WorkerEvent::Finished { job, outcome }, t(2));
+    answer_figures(&mut app, effects, t(2));
+    app
+}
+
+/// Defect 8: a steady direction near the back is a flat trace, not a square wave
+/// between +180 and -180; a near-vertical one is a gap and ranked last.
+#[test]
+fn azimuths_are_unwrapped_and_near_vertical_ones_are_gaps() {
+    let size = (120, 40);
+    let mut report = (*hanami_take1()).clone();
+    let furi = &mut report.furi[0];
+    let n = furi.traces[0].student.len();
+    furi.traces[0].name = "head_azim".into();
+    furi.traces[0].student = (0..n)
+        .map(|i| Some(if i % 2 == 0 { 179.0 } else { -179.0 }))
+        .collect();
+    furi.traces[0].teacher = (0..n).map(|_| Some(178.0)).collect();
+    furi.traces[1].name = "head_elev".into();
+    furi.traces[1].student = vec![Some(10.0); n];
+    furi.traces[1].teacher = vec![Some(10.0); n];
+    furi.traces[2].name = "spine_azim".into();
+    furi.traces[3].name = "spine_elev".into();
+    furi.traces[3].student = vec![Some(88.0); n];
+    furi.traces[3].teacher = vec![Some(88.0); n];
+    furi.angles[0].name = "head_azim".into();
+    furi.angles[1].name = "head_elev".into();
+    furi.angles[2].name = "spine_azim".into();
+    furi.angles[2].mean_abs_diff_deg = 90.0;
+    furi.angles[3].name = "spine_elev".into();
+    let mut app = app_with(size, Arc::new(report));
+    let frame = render(&app, size);
+    let lines: Vec<&str> = frame.lines().collect();
+    let row = lines
+        .iter()
+        .position(|l| l.contains("head_azim"))
+        .expect("head_azim shown");
+    let bars: String = lines[row]
+        .chars()
+        .filter(|c| ('▁'..='█').contains(c))
+        .collect();
+    let distinct: std::collections::BTreeSet<char> = bars.chars().collect();
+    assert!(
+        distinct.len() <= 2,
+        "a steady azimuth jumps: {bars} ({})",
+        lines[row]
+    );
+    // spine_azim: near vertical throughout, a gap, and ranked last by `w`.
+    let spine = lines.iter().find(|l| l.contains("spine_azim")).unwrap();
+    assert!(!spine.contains('█'), "{spine}");
+    key(&mut app, KeyCode::Char('w'), t(3));
+    let order = app.angle_order();
+    let names: Vec<&str> = order
+        .iter()
+        .map(|&k| app.selected_furi().unwrap().traces[k].name.as_str())
+        .collect();
+    assert_eq!(names.last(), Some(&"spine_azim"), "{names:?}");
+    snapshot("azimuths", &app, size);
+}
+
+/// Worst first: `w` sorts the angles by mean |Δ| and shows the worst; the cursor's
+/// time is in the titles.
+#[test]
+fn worst_angle_first_and_the_cursor_time_in_the_titles() {
+    let size = (120, 40);
+    let mut app = finished(size);
+    key(&mut app, KeyCode::Char('w'), t(20));
+    let frame = render(&app, size);
+    assert!(frame.contains("worst first"), "{frame}");
+    // head_azimuth has the largest mean |Δ| of the fixture (14.0°).
+    let first = frame
+        .lines()
+        .find(|l| l.contains("|Δ|"))
+        .expect("an angle shown");
+    assert!(first.contains("14.0°"), "{first}");
+    // The cursor at point 20 of 60 of 02_sashi: frame 1176 + 20 * 971 / 60 = 1499,
+    // 12.49 s at 120 Hz.
+    assert!(frame.contains("t 12.49s"), "{frame}");
+    snapshot("worst_first", &app, size);
+}
+
+/// The figure is usable at 80x24: `z` gives the detail pane the whole screen.
+#[test]
+fn the_figure_fills_the_screen_at_80x24() {
+    let size = (80, 24);
+    let mut app = finished(size);
+    key(&mut app, KeyCode::Char('v'), t(16));
+    let effects = key(&mut app, KeyCode::Char('v'), t(16));
+    answer_figures(&mut app, effects, t(16));
+    let effects = key(&mut app, KeyCode::Char('z'), t(16));
+    answer_figures(&mut app, effects, t(16));
+    assert!(app.zoom);
+    let frame = render(&app, size);
+    assert!(frame.contains("Figure") && frame.contains("front"), "{frame}");
+    let braille = frame
+        .chars()
+        .filter(|c| ('\u{2801}'..='\u{28ff}').contains(c))
+        .count();
+    assert!(braille > 60, "{braille} braille cells: {frame}");
+    snapshot("figure_zoomed", &app, size);
+    let mut plain = finished(size);
+    plain.colors = ColorMode::None;
+    key(&mut plain, KeyCode::Char('v'), t(16));
+    let effects = key(&mut plain, KeyCode::Char('v'), t(16));
+    answer_figures(&mut plain, effects, t(16));
+    key(&mut plain, KeyCode::Char('z'), t(16));
+    let frame = render(&plain, size);
+    assert!(frame.contains("• teacher"), "{frame}");
+    assert!(frame.contains('•'), "the teacher in dots: {frame}");
+    snapshot("figure_zoomed_nocolor", &plain, size);
+    key(&mut app, KeyCode::Esc, t(17));
+    assert!(!app.zoom);
+}
+
+/// Filter and sort: `/` types a filter over story, student, take and status; `s`
+/// sorts by score; `e` puts errors first.
+#[test]
+fn the_sessions_filter_and_sort() {
+    let size = (120, 40);
+    let mut app = finished(size);
+    let job = ready(&mut app, "momiji/anna-take1.csv", Some("momiji"), 2_000, t(20));
+    worker(
+        &mut app,
+        WorkerEvent::Finished {
+            job,
+            outcome: Outcome::Failed("line 9: column 6: '1.2.3' is not a number".into()),
+        },
+        t(21),
+    );
+    let names = |app: &App| -> Vec<String> { app.rows().iter().map(|s| s.name.clone()).collect() };
+    assert_eq!(names(&app)[0], "momiji/anna-take1.csv");
+    key(&mut app, KeyCode::Char('s'), t(22));
+    assert_eq!(
+        names(&app),
+        [
+            "hanami/take0.csv",
+            "hanami/take1.csv",
+            "momiji/anna-take1.csv"
+        ],
+        "by score"
+    );
+    key(&mut app, KeyCode::Char('e'), t(22));
+    assert_eq!(names(&app)[0], "momiji/anna-take1.csv", "errors first");
+    key(&mut app, KeyCode::Char('/'), t(23));
+    for c in "hanami take1".chars() {
+        key(&mut app, KeyCode::Char(c), t(23));
+    }
+    assert_eq!(names(&app), ["hanami/take1.csv"]);
+    let frame = render(&app, size);
+    assert!(frame.contains("1 of 3"), "{frame}");
+    snapshot("filtered", &app, size);
+    key(&mut app, KeyCode::Enter, t(24));
+    // q is a key again once the filter is typed; Esc clears the filter.
+    key(&mut app, KeyCode::Esc, t(24));
+    assert_eq!(names(&app).len(), 3);
+    key(&mut app, KeyCode::Char('/'), t(25));
+    for c in "error".chars() {
+        key(&mut app, KeyCode::Char(c), t(25));
+    }
+    assert_eq!(names(&app), ["momiji/anna-take1.csv"]);
+    assert!(!app.quit);
+}
+
+/// The history of a student: their takes with score, duration difference and tempo
+/// per furi as sparklines.
+#[test]
+fn the_history_of_a_student_over_their_takes() {
+    for size in SIZES {
+        let mut app = finished(size);
+        key(&mut app, KeyCode::Char('H'), t(20));
+        assert_eq!(app.view, Some(View::History));
+        let frame = render(&app, size);
+        assert!(frame.contains("story hanami · 2 takes analysed"), "{frame}");
+        assert!(frame.contains("02_sashi"), "{frame}");
+        // 04_ogi was absent from take1: a gap in its sparkline.
+        let ogi = frame.lines().find(|l| l.contains("04_ogi")).unwrap();
+        assert!(ogi.contains('·'), "{ogi}");
+        snapshot("history", &app, size);
+    }
+}
+
+/// Defect 12: an error row says why there are no furi, and a furi danced twice has
+/// one colour on the timeline.
+#[test]
+fn error_rows_say_why_and_a_repeated_furi_keeps_its_colour() {
+    let size = (80, 24);
+    let mut app = app(size);
+    let job = ready(&mut app, "hanami/broken.csv", Some("hanami"), 2_000, t(3));
+    worker(
+        &mut app,
+        WorkerEvent::Finished {
+            job,
+            outcome: Outcome::Failed("line 412: expected 59 columns, found 17".into()),
+        },
+        t(4),
+    );
+    let frame = render(&app, size);
+    assert!(!frame.contains("No furi until the session is analysed"), "{frame}");
+    assert!(frame.contains("could not be analysed"), "{frame}");
+    let mut report = (*hanami_take1()).clone();
+    let mut again = report.furi[0].clone();
+    again.start_s = 24.0;
+    again.end_s = 30.0;
+    report.furi.insert(3, again);
+    let colours: Vec<_> = report
+        .furi
+        .iter()
+        .map(|f| furi::app::tui::widgets::furi_colour(&report, &f.name))
+        .collect();
+    assert_eq!(colours[0], colours[3], "01_hiraki twice, one colour");
+    assert_ne!(colours[0], colours[1]);
 }

@@ -92,11 +92,7 @@ pub fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
                 .find(|a| a.name == trace.name)
                 .map(|a| a.mean_abs_diff_deg);
             let (student, teacher) = drawn_values(trace, furi);
-            // Both directions must be defined over most of the furi for the mean |Δ|
-            // to say something.
-            let shown = |v: &[Option<f64>]| v.iter().filter(|v| v.is_some()).count();
-            let ranked = kind_of(&trace.name) != AngleKind::Azimuth
-                || 2 * shown(&student).min(shown(&teacher)) >= student.len();
+            let ranked = ranked(&trace.name, &student, &teacher);
             let title = match mean {
                 Some(m) if ranked => format!("{} · mean |Δ| {m:.1}°", trace.name),
                 Some(m) => format!("{} · mean |Δ| {m:.1}° · near vertical", trace.name),
@@ -127,14 +123,47 @@ pub fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
     // Stable: equal differences keep the trace order.
     figures.sort_by(|a, b| {
         let key = |f: &AngleFigure| f.mean_abs_diff_deg.filter(|m| m.is_finite() && f.ranked);
-        match (key(a), key(b)) {
-            (Some(x), Some(y)) => y.total_cmp(&x),
-            (Some(_), None) => std::cmp::Ordering::Less,
-            (None, Some(_)) => std::cmp::Ordering::Greater,
-            (None, None) => std::cmp::Ordering::Equal,
-        }
+        larger_first(key(a), key(b))
     });
     figures
+}
+
+/// Whether an angle's mean |Δ| ranks it: an azimuth only where both directions, as
+/// drawn, are defined over most of the furi (elsewhere it is near vertical and its
+/// difference says nothing).
+pub fn ranked(name: &str, student: &[Option<f64>], teacher: &[Option<f64>]) -> bool {
+    let shown = |v: &[Option<f64>]| v.iter().filter(|v| v.is_some()).count();
+    kind_of(name) != AngleKind::Azimuth || 2 * shown(student).min(shown(teacher)) >= student.len()
+}
+
+/// The furi's traces by index, the largest mean |Δ| first; angles the report has no
+/// difference for and near-vertical azimuths last, in trace order.
+pub fn worst_first(furi: &FuriResult) -> Vec<usize> {
+    let keys: Vec<Option<f64>> = furi
+        .traces
+        .iter()
+        .map(|trace| {
+            let (student, teacher) = drawn_values(trace, furi);
+            furi.angles
+                .iter()
+                .find(|a| a.name == trace.name)
+                .map(|a| a.mean_abs_diff_deg)
+                .filter(|m| m.is_finite() && ranked(&trace.name, &student, &teacher))
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..furi.traces.len()).collect();
+    order.sort_by(|&a, &b| larger_first(keys[a], keys[b]));
+    order
+}
+
+/// Larger first, and what has no value after everything that has.
+fn larger_first(a: Option<f64>, b: Option<f64>) -> std::cmp::Ordering {
+    match (a, b) {
+        (Some(x), Some(y)) => y.total_cmp(&x),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,9 @@
 //! it (no busy loop) and redraws only after events. The terminal is restored on quit,
 //! on error and on a panic.
 
+pub mod listing;
 pub mod state;
+pub mod theme;
 pub mod ui;
 pub mod widgets;
 
@@ -27,6 +29,7 @@ const BATCH: usize = 256;
 pub fn run(settings: &WatchSettings, dir_label: String) -> std::io::Result<()> {
     let mut runtime = Runtime::start(settings)?;
     let mut app = App::new(CaptureLayout::new(settings.dir.clone()), dir_label);
+    app.colors = theme::ColorMode::from_env();
     let mut terminal = ratatui::try_init()?;
     install_panic_hook();
     let result = (|| {

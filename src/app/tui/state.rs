@@ -2,6 +2,8 @@
 //! focus, the point of the furi shown, help). Events and keys change it; drawing
 //! only reads it.
 
+use super::listing::{self, SortKey};
+use super::theme::ColorMode;
 use super::ui;
 use crate::app::event::{
     AppEvent, Effect, FigureJob, JobId, Outcome, PageJob, SessionFigures, WatchEvent, WatcherMode,
@@ -29,6 +31,15 @@ pub enum DetailView {
     Angles,
     Tempo,
     Figure,
+}
+
+/// A view over the whole screen but the status line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// Everything about the selected session: options, provenance, warnings, gaps.
+    Details,
+    /// The selected session's student across their takes.
+    History,
 }
 
 /// The stick-figure poses of one session, for the report they were made for.
@@ -91,6 +102,20 @@ pub struct App {
     pub figures: HashMap<PathBuf, FigureState>,
     /// Pages being written on the operator's request: the session's name by job.
     pub pages: HashMap<JobId, String>,
+    /// What the terminal can show.
+    pub colors: ColorMode,
+    /// A whole-screen view, if one is open, and how far it is scrolled.
+    pub view: Option<View>,
+    pub view_scroll: u16,
+    /// The detail pane (angles, tempo or figure) over the whole screen.
+    pub zoom: bool,
+    /// The sessions filter, and whether it is being typed.
+    pub filter: String,
+    pub filter_editing: bool,
+    pub sort: SortKey,
+    pub errors_first: bool,
+    /// Angles sorted by their mean |Δ|, the worst first.
+    pub worst_first: bool,
 }
 
 impl App {
@@ -114,7 +139,47 @@ impl App {
             size: (80, 24),
             figures: HashMap::new(),
             pages: HashMap::new(),
+            colors: ColorMode::default(),
+            view: None,
+            view_scroll: 0,
+            zoom: false,
+            filter: String::new(),
+            filter_editing: false,
+            sort: SortKey::default(),
+            errors_first: false,
+            worst_first: false,
         }
+    }
+
+    /// The sessions listed: filtered, in the order asked for.
+    pub fn rows(&self) -> Vec<&Session> {
+        let pattern = self.sessions.student_pattern();
+        let mut rows: Vec<&Session> = self
+            .sessions
+            .sorted()
+            .into_iter()
+            .filter(|s| listing::matches(s, &self.filter, pattern))
+            .collect();
+        listing::arrange(&mut rows, self.sort, self.errors_first);
+        rows
+    }
+
+    /// The selected furi's traces in the order shown: as the report lists them, or
+    /// the worst first.
+    pub fn angle_order(&self) -> Vec<usize> {
+        match self.selected_furi() {
+            Some(f) if self.worst_first => crate::figures::traces::worst_first(f),
+            Some(f) => (0..f.traces.len()).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// The session time (seconds) at the cursor, where the report says.
+    pub fn cursor_time(&self) -> Option<f64> {
+        let report = self.selected_report()?;
+        let furi = self.selected_furi()?;
+        let [frame, _] = furi.aligned_frames.get(self.point)?;
+        (report.session.rate_hz > 0.0).then(|| *frame as f64 / report.session.rate_hz)
     }
 
     pub fn selected_session(&self) -> Option<&Session> {
@@ -283,7 +348,7 @@ impl App {
                         Outcome::Failed(reason) => {
                             self.note(now, format!("error {name}: {reason}"), true)
                         }
-                        Outcome::Cancelled | Outcome::Gone => {}
+                        Outcome::Cancelled | Outcome::Gone | Outcome::Unsettled { .. } => {}
                     }
                 }
             }
@@ -315,16 +380,27 @@ impl App {
             .map(|s| s.path.clone())
     }
 
+    /// The stories' options for the details view: furi.toml's or the defaults.
+    pub fn options_source(&self) -> &'static str {
+        if self.sessions.options_from_file() {
+            "furi.toml"
+        } else if self.config_error.is_some() {
+            "defaults (furi.toml cannot be used)"
+        } else {
+            "defaults (no furi.toml)"
+        }
+    }
+
     /// Keeps the selection on an existing session (the newest when there is none yet)
     /// and the furi, angle and point inside their ranges.
     fn settle_selection(&mut self) {
-        let sorted = self.sessions.sorted();
+        let rows = self.rows();
         let valid = self
             .selected
             .as_ref()
-            .is_some_and(|p| self.sessions.get(p).is_some());
+            .is_some_and(|p| rows.iter().any(|s| &s.path == p));
         if !valid || self.follow {
-            let first = sorted.first().map(|s| s.path.clone());
+            let first = rows.first().map(|s| s.path.clone());
             if first != self.selected {
                 self.furi = 0;
                 self.point = 0;
@@ -339,15 +415,25 @@ impl App {
         if !self.visible_panes().contains(&self.focus) {
             self.focus = Pane::Sessions;
         }
+        if self.zoom && ui::areas(self.screen()).detail.is_none() {
+            self.zoom = false;
+        }
         let views = self.detail_views();
         if !views.is_empty() && !views.contains(&self.detail) {
             self.detail = views[0];
         }
     }
 
+    fn screen(&self) -> ratatui::layout::Rect {
+        ratatui::layout::Rect::new(0, 0, self.size.0, self.size.1)
+    }
+
     /// Panes that can take the focus at the current size.
     pub fn visible_panes(&self) -> Vec<Pane> {
-        let areas = ui::areas(ratatui::layout::Rect::new(0, 0, self.size.0, self.size.1));
+        if self.zoom {
+            return vec![Pane::Detail];
+        }
+        let areas = ui::areas(self.screen());
         let mut panes = vec![Pane::Sessions];
         if areas.furi.is_some() {
             panes.push(Pane::Furi);
@@ -358,9 +444,13 @@ impl App {
         panes
     }
 
-    /// The views the detail pane cycles through: those without a pane of their own.
+    /// The views the detail pane cycles through: those without a pane of their own
+    /// (all three when it fills the screen).
     pub fn detail_views(&self) -> Vec<DetailView> {
-        let areas = ui::areas(ratatui::layout::Rect::new(0, 0, self.size.0, self.size.1));
+        if self.zoom {
+            return vec![DetailView::Angles, DetailView::Tempo, DetailView::Figure];
+        }
+        let areas = ui::areas(self.screen());
         let mut views = vec![DetailView::Angles];
         if areas.tempo.is_none() {
             views.push(DetailView::Tempo);
@@ -373,7 +463,13 @@ impl App {
 
     /// Whether the stick figure is on screen (its own pane, or the detail view).
     pub fn figure_visible(&self) -> bool {
-        let areas = ui::areas(ratatui::layout::Rect::new(0, 0, self.size.0, self.size.1));
+        if self.view.is_some() {
+            return false;
+        }
+        if self.zoom {
+            return self.detail == DetailView::Figure;
+        }
+        let areas = ui::areas(self.screen());
         areas.figure.is_some() || (areas.detail.is_some() && self.detail == DetailView::Figure)
     }
 
@@ -444,7 +540,7 @@ impl App {
     }
 
     fn move_session(&mut self, delta: isize) {
-        let sorted = self.sessions.sorted();
+        let sorted = self.rows();
         if sorted.is_empty() {
             return;
         }
@@ -474,6 +570,67 @@ impl App {
             self.furi = next;
             self.point = 0;
         }
+    }
+
+    /// Sorts the angles worst first (and shows the worst), or back in report order.
+    fn toggle_worst_first(&mut self, now: Duration) {
+        self.worst_first = !self.worst_first;
+        self.angle = 0;
+        let text = if self.worst_first {
+            "angles: worst first (largest mean |Δ|)"
+        } else {
+            "angles: in the report's order"
+        };
+        self.note(now, text.into(), false);
+    }
+
+    /// Keys while the filter is being typed: text, Backspace, Enter to keep it, Esc
+    /// to drop it.
+    fn filter_key(&mut self, key: KeyEvent) {
+        match key.code {
+            KeyCode::Enter => self.filter_editing = false,
+            KeyCode::Esc => {
+                self.filter.clear();
+                self.filter_editing = false;
+            }
+            KeyCode::Backspace => {
+                self.filter.pop();
+            }
+            KeyCode::Char(c) if !c.is_control() => self.filter.push(c),
+            _ => {}
+        }
+        self.follow = true;
+    }
+
+    /// Keys of a whole-screen view: scrolling; Esc, or its own key, closes it.
+    fn view_key(&mut self, view: View, key: KeyEvent) -> bool {
+        let closes = match view {
+            View::Details => KeyCode::Char('d'),
+            View::History => KeyCode::Char('H'),
+        };
+        match key.code {
+            KeyCode::Esc => self.view = None,
+            code if code == closes => self.view = None,
+            KeyCode::Up | KeyCode::Char('k') => self.view_scroll = self.view_scroll.saturating_sub(1),
+            KeyCode::Down | KeyCode::Char('j') => self.view_scroll = self.view_scroll.saturating_add(1),
+            KeyCode::PageUp => self.view_scroll = self.view_scroll.saturating_sub(10),
+            KeyCode::PageDown | KeyCode::Char(' ') => {
+                self.view_scroll = self.view_scroll.saturating_add(10)
+            }
+            KeyCode::Home | KeyCode::Char('g') => self.view_scroll = 0,
+            // Other keys act on the session as usual (the view follows the selection).
+            _ => return false,
+        }
+        true
+    }
+
+    fn open_view(&mut self, view: View) {
+        self.view = if self.view == Some(view) {
+            None
+        } else {
+            Some(view)
+        };
+        self.view_scroll = 0;
     }
 
     fn move_angle(&mut self, delta: isize) {
@@ -518,14 +675,53 @@ impl App {
             self.quit = true;
             return Vec::new();
         }
+        if self.filter_editing {
+            self.filter_key(key);
+            return Vec::new();
+        }
         if self.help {
             // Any key closes the help.
             self.help = false;
             return Vec::new();
         }
+        if let Some(view) = self.view
+            && self.view_key(view, key)
+        {
+            return Vec::new();
+        }
         let step = (self.points() / 50).max(1) as isize;
         match key.code {
             KeyCode::Char('?') => self.help = true,
+            KeyCode::Char('/') => {
+                self.filter_editing = true;
+                self.view = None;
+            }
+            KeyCode::Esc => {
+                if self.zoom {
+                    self.zoom = false;
+                } else if !self.filter.is_empty() {
+                    self.filter.clear();
+                    self.follow = true;
+                }
+            }
+            KeyCode::Char('s') => {
+                self.sort = self.sort.next();
+                self.follow = true;
+                self.note(now, format!("sessions by {}", self.sort.name()), false);
+            }
+            KeyCode::Char('e') => {
+                self.errors_first = !self.errors_first;
+                self.follow = true;
+            }
+            KeyCode::Char('d') => self.open_view(View::Details),
+            KeyCode::Char('H') => self.open_view(View::History),
+            KeyCode::Char('w') => self.toggle_worst_first(now),
+            KeyCode::Char('z') => {
+                self.zoom = !self.zoom && ui::areas(self.screen()).detail.is_some();
+                if self.zoom {
+                    self.focus = Pane::Detail;
+                }
+            }
             KeyCode::Tab => self.cycle_focus(true),
             KeyCode::BackTab => self.cycle_focus(false),
             KeyCode::Enter => {

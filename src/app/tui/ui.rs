@@ -5,8 +5,10 @@
 //! furi table; angles, tempo and figure side by side). Panes are dropped, smallest
 //! first, when there is no room.
 
-use super::state::{App, DetailView, Pane};
-use super::widgets::{figure, furi_table, sessions_table, tempo, timeline, traces};
+use super::state::{App, DetailView, Pane, View};
+use super::widgets::{
+    cut_middle, details, figure, furi_table, history, sessions_table, tempo, timeline, traces,
+};
 use crate::app::event::WatcherMode;
 use crate::app::sessions::Counts;
 use ratatui::Frame;
@@ -105,14 +107,47 @@ fn bottom_row(area: Rect, a: &mut Areas) {
     }
 }
 
+/// Draws the whole screen, then brings it to the colours the terminal takes.
 pub fn draw(app: &App, frame: &mut Frame) {
+    draw_panes(app, frame);
+    app.colors.finish(frame.buffer_mut());
+}
+
+/// The body (all but the status line) of a screen that is large enough.
+fn body(area: Rect) -> Rect {
+    Rect {
+        height: area.height.saturating_sub(1),
+        ..area
+    }
+}
+
+fn draw_panes(app: &App, frame: &mut Frame) {
     let area = frame.area();
-    let a = areas(area);
+    let mut a = areas(area);
     let Some(status) = a.status else {
         let text = format!("furi needs at least {}x{}", MIN_SIZE.0, MIN_SIZE.1);
         frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }), area);
         return;
     };
+    if let Some(view) = app.view {
+        match view {
+            View::Details => details::render(app, frame, body(area)),
+            View::History => history::render(app, frame, body(area)),
+        }
+        frame.render_widget(status_line(app, status.width), status);
+        if app.help {
+            draw_help(frame, area);
+        }
+        return;
+    }
+    if app.zoom && a.detail.is_some() {
+        // The detail pane over the whole body: the figure is usable at 80x24.
+        a = Areas {
+            detail: Some(body(area)),
+            status: a.status,
+            ..Areas::default()
+        };
+    }
     if let Some(r) = a.sessions {
         sessions_table::render(
             app,
@@ -165,12 +200,12 @@ pub fn pane_block(title: impl Into<Line<'static>>, focused: bool) -> Block<'stat
         .title(title)
 }
 
-fn counts_text(c: &Counts) -> String {
-    let mut parts = vec![format!(
-        "{} session{}",
-        c.total,
-        if c.total == 1 { "" } else { "s" }
-    )];
+fn counts_text(c: &Counts, short: bool) -> String {
+    let mut parts = vec![if short {
+        format!("{}", c.total)
+    } else {
+        format!("{} session{}", c.total, if c.total == 1 { "" } else { "s" })
+    }];
     for (n, word) in [
         (c.waiting, "waiting"),
         (c.queued, "queued"),
@@ -192,51 +227,83 @@ pub fn clock(d: std::time::Duration) -> String {
     format!("{:02}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
 }
 
+/// The status line: the folder, a furi.toml that cannot be used, the watcher's mode,
+/// the counts, the last event; each shortened, never cut, in that order of need (the
+/// last event alone may be cut at its end; `d` shows a furi.toml error whole).
 fn status_line(app: &App, width: u16) -> Paragraph<'static> {
+    let width = width as usize;
     let sep = Span::styled(" │ ", Style::new().fg(Color::DarkGray));
     let mode = match &app.mode {
         None => "starting".to_string(),
         Some(m @ WatcherMode::Native) | Some(m @ WatcherMode::Polling { .. }) => m.label(),
     };
+    let counts = app.sessions.counts();
+    let long_counts = counts_text(&counts, false);
+    let help = " ? help ";
+    // The folder gets what the fixed parts leave, a third of the line at most.
+    let fixed = long_counts.chars().count() + mode.chars().count() + 2 * 3 + help.len();
+    let dir_room = (width.saturating_sub(fixed)).clamp(8, (width / 3).max(8));
+    let dir = cut_middle(&app.dir_label, dir_room);
+    let dir_len = dir.chars().count();
     let mut spans = vec![Span::styled(
-        format!(" {} ", app.dir_label),
+        format!(" {dir} "),
         Style::new().add_modifier(Modifier::BOLD),
     )];
     // A furi.toml that cannot be used matters most: it comes first, ahead of the counts.
     if let Some(e) = &app.config_error {
         spans.push(sep.clone());
-        // At most half the line, so that the mode and the counts still show.
-        let room = (width as usize / 2).max(20);
-        let text = if e.chars().count() > room {
-            format!("{}…", e.chars().take(room - 1).collect::<String>())
-        } else {
+        let room = width.saturating_sub(fixed + dir_len + 2 + 3);
+        let text = if e.chars().count() <= room {
             e.clone()
+        } else if room >= 38 {
+            "furi.toml cannot be used: defaults (d)".to_string()
+        } else {
+            "furi.toml! (d)".to_string()
         };
         spans.push(Span::styled(text, Style::new().fg(Color::Red)));
     }
+    let used = |spans: &[Span]| spans.iter().map(|s| s.width()).sum::<usize>();
+    let counts_text = if used(&spans) + 6 + mode.chars().count() + long_counts.chars().count()
+        <= width
+    {
+        long_counts
+    } else {
+        counts_text(&counts, true)
+    };
     spans.extend([
         sep.clone(),
         Span::raw(mode),
         sep.clone(),
-        Span::raw(counts_text(&app.sessions.counts())),
+        Span::raw(counts_text),
     ]);
+    let with_help = used(&spans) + help.len() <= width;
     if let Some(e) = app
         .last_event
         .as_ref()
         .filter(|_| app.config_error.is_none())
     {
-        spans.push(sep.clone());
-        let style = if e.problem {
-            Style::new().fg(Color::Red)
-        } else {
-            Style::new()
-        };
-        spans.push(Span::styled(format!("{} {}", clock(e.at), e.text), style));
+        let room = width
+            .saturating_sub(used(&spans) + 3)
+            .saturating_sub(if with_help { help.len() + 1 } else { 0 });
+        if room >= 12 {
+            spans.push(sep.clone());
+            let style = if e.problem {
+                Style::new().fg(Color::Red)
+            } else {
+                Style::new()
+            };
+            let text = format!("{} {}", clock(e.at), e.text);
+            let text = if text.chars().count() > room {
+                format!("{}…", text.chars().take(room - 1).collect::<String>())
+            } else {
+                text
+            };
+            spans.push(Span::styled(text, style));
+        }
     }
-    let used: usize = spans.iter().map(|s| s.width()).sum();
-    let help = " ? help ";
-    if used + help.len() < width as usize {
-        spans.push(Span::raw(" ".repeat(width as usize - used - help.len())));
+    let taken = used(&spans);
+    if with_help && taken + help.len() <= width {
+        spans.push(Span::raw(" ".repeat(width - taken - help.len())));
         spans.push(Span::styled(
             help,
             Style::new().fg(Color::Black).bg(Color::DarkGray),
@@ -251,8 +318,12 @@ const HELP: &[(&str, &str)] = &[
     ("Enter", "open: sessions → furi → angles"),
     ("[  ]", "previous / next furi"),
     ("← →  h l", "move along the furi (cursor, stick figure)"),
-    ("a  A", "next / previous angles"),
-    ("v", "detail pane: angles, tempo, figure"),
+    ("a  A  w", "next / previous angles; worst first"),
+    ("v  z", "detail pane: angles, tempo, figure; full screen"),
+    ("/  Esc", "filter the sessions (story, student, take, status)"),
+    ("s  e", "sort by newest, score, name; errors first"),
+    ("d", "details: options, sources, warnings, gaps, quality"),
+    ("H", "history: this student's takes"),
     ("PgUp PgDn g G", "scroll the sessions"),
     ("r", "analyse the selected session again"),
     ("p", "write the selected session's page (HTML)"),
@@ -262,7 +333,7 @@ const HELP: &[(&str, &str)] = &[
 
 fn draw_help(frame: &mut Frame, area: Rect) {
     let width = 64.min(area.width.saturating_sub(2));
-    let height = (HELP.len() as u16 + 6).min(area.height.saturating_sub(2));
+    let height = (HELP.len() as u16 + 5).min(area.height.saturating_sub(2));
     let popup = Rect {
         x: area.x + (area.width.saturating_sub(width)) / 2,
         y: area.y + (area.height.saturating_sub(height)) / 2,
@@ -279,6 +350,10 @@ fn draw_help(frame: &mut Frame, area: Rect) {
         })
         .collect();
     lines.push(Line::raw(""));
+    lines.push(Line::styled(
+        " !N on a row: N warnings (d lists them).",
+        Style::new().fg(Color::DarkGray),
+    ));
     lines.push(Line::styled(
         " Reports: DIR/reports/<story>/<session>.json, .csv and .html",
         Style::new().fg(Color::DarkGray),

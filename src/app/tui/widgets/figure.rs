@@ -1,10 +1,13 @@
 //! A stick figure at the selected point of the furi, front and side views on a
 //! braille canvas, the student drawn over the teacher, both in the corrected body
-//! frame (origin the waist centroid: the figures share their pelvis).
+//! frame (origin the waist centroid: the figures share their pelvis). Without
+//! colour the teacher is drawn in dots (`•`) under the student's braille lines, and
+//! the legend says so.
 
 use super::{STUDENT, TEACHER};
 use crate::app::event::{FuriFigure, Pose};
 use crate::app::tui::state::{App, FigureState};
+use crate::app::tui::theme::ColorMode;
 use crate::app::tui::ui::pane_block;
 use crate::figures::scale::equal_scale;
 use crate::skeleton::{View, segments};
@@ -70,19 +73,28 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         );
     };
     let i = app.point.min(figure.student.len() - 1);
+    let time = app
+        .cursor_time()
+        .map(|t| format!(" · t {t:.2}s"))
+        .unwrap_or_default();
     // The frames only where the title has room for them beside the legend.
     let frames = furi
         .aligned_frames
         .get(i)
-        .filter(|_| area.width >= 64)
+        .filter(|_| area.width >= 76)
         .map(|[s, t]| format!(" · frames {s}↔{t}"))
         .unwrap_or_default();
-    let legend = Line::from(vec![
-        Span::styled(" student", Style::new().fg(STUDENT)),
-        Span::styled(" teacher ", Style::new().fg(TEACHER)),
-    ]);
+    let plain = app.colors == ColorMode::None;
+    let legend = if plain {
+        Line::from(" ⣿ student • teacher ")
+    } else {
+        Line::from(vec![
+            Span::styled(" ━ student", Style::new().fg(STUDENT)),
+            Span::styled(" ━ teacher ", Style::new().fg(TEACHER)),
+        ])
+    };
     let block = block
-        .title(format!("{}/{}{frames} ", i + 1, figure.student.len()))
+        .title(format!("{}/{}{time}{frames} ", i + 1, figure.student.len()))
         .title(legend.right_aligned());
     let inner = block.inner(area);
     frame.render_widget(block, area);
@@ -93,6 +105,30 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         let (xb, yb) = bounds(figure, view, half.width, half.height);
         let student = figure.student[i];
         let teacher = figure.teacher.get(i).copied();
+        if plain {
+            // Two canvases, the teacher's dots first: the student's braille cells are
+            // drawn over them, and the cells where only the teacher is keep a dot.
+            let canvas = |marker, pose: Option<Pose>| {
+                Canvas::default()
+                    .marker(marker)
+                    .x_bounds(xb)
+                    .y_bounds(yb)
+                    .paint(move |ctx| {
+                        if let Some(p) = &pose {
+                            draw_pose(ctx, p, view, Color::Reset);
+                        }
+                    })
+            };
+            frame.render_widget(canvas(Marker::Dot, teacher), half);
+            frame.render_widget(canvas(Marker::Braille, Some(student)), half);
+            let label = Rect {
+                width: (name.chars().count() as u16).min(half.width),
+                height: 1.min(half.height),
+                ..half
+            };
+            frame.render_widget(Paragraph::new(name), label);
+            continue;
+        }
         let canvas = Canvas::default()
             .marker(Marker::Braille)
             .x_bounds(xb)

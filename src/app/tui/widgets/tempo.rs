@@ -42,7 +42,12 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         return;
     }
     let mean = values.iter().sum::<f64>() / values.len() as f64;
-    let block = block.title(Line::from(format!(" mean {mean:+.0}% ")).right_aligned());
+    let time = app
+        .cursor_time()
+        .map(|t| format!("t {t:.2}s · "))
+        .unwrap_or_default();
+    let mean = super::signed(mean, 0);
+    let block = block.title(Line::from(format!(" {time}mean {mean}% ")).right_aligned());
     let points: Vec<(f64, f64)> = values
         .iter()
         .enumerate()

@@ -2,7 +2,7 @@
 //! session's time axis (gaps dotted), the teacher's duration as a line from the same
 //! start below it, the axis, and the furi that are absent.
 
-use super::PALETTE;
+use super::furi_colour;
 use crate::app::sessions::Status;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
@@ -126,7 +126,7 @@ impl Widget for Timeline<'_> {
                 .enumerate()
                 .filter(|(_, f)| f.present)
             {
-                let colour = PALETTE[i % PALETTE.len()];
+                let colour = furi_colour(self.report, &f.name);
                 let length = if row == 0 {
                     f.duration_s
                 } else {
@@ -141,14 +141,16 @@ impl Widget for Timeline<'_> {
                         Style::new()
                             .fg(Color::Black)
                             .bg(Color::White)
-                            .add_modifier(Modifier::BOLD)
+                            .add_modifier(Modifier::BOLD | Modifier::UNDERLINED)
                     } else {
                         Style::new().fg(Color::Black).bg(colour)
                     };
                     (" ", style, f.name.clone())
                 } else {
                     let style = if selected {
-                        Style::new().fg(Color::White).add_modifier(Modifier::BOLD)
+                        Style::new()
+                            .fg(Color::White)
+                            .add_modifier(Modifier::BOLD | Modifier::UNDERLINED)
                     } else {
                         Style::new().fg(colour)
                     };

@@ -1,11 +1,16 @@
 //! Angle traces of the selected furi: per angle, a sparkline of the student's angle
-//! and one of the teacher's at the aligned points of the warping path, on a common
-//! scale, with the angle's name and mean absolute difference. The cursor column is
-//! the point the stick figure shows.
+//! (row `S`) and one of the teacher's (row `T`) at the aligned points of the warping
+//! path, on a common scale, with the angle's name and mean absolute difference. The
+//! cursor column is the point the stick figure shows.
+//!
+//! Azimuths are drawn as the report page draws them (`figures::traces`): unwrapped
+//! along the trace, the teacher's within half a turn of the student's, and left out
+//! (a gap) where the direction is near vertical and the azimuth means nothing.
 
-use super::{STUDENT, TEACHER};
+use super::{STUDENT, TEACHER, cut_middle};
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
+use crate::figures::traces::drawn_values;
 use crate::report::{AngleTrace, FuriResult};
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -13,10 +18,15 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::Line;
 use ratatui::widgets::{Paragraph, Sparkline, SparklineBar};
 
+/// The label column: the name and |Δ|; wider when the pane has room for the
+/// longest names (`r_shoulder_plane_azim`).
 const LABEL_WIDTH: u16 = 17;
+const WIDE_LABEL_WIDTH: u16 = 22;
+/// `S ` / `T ` before each row.
+const TAG_WIDTH: u16 = 2;
 
 /// The least span of a sparkline's scale, degrees.
-const MIN_RANGE_DEG: f32 = 10.0;
+const MIN_RANGE_DEG: f64 = 10.0;
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
     let block = pane_block(" Angles ", focused);
@@ -32,9 +42,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         return;
     };
     let n = furi.traces.len();
+    let time = app
+        .cursor_time()
+        .map(|t| format!(" · t {t:.2}s"))
+        .unwrap_or_default();
+    let order = if app.worst_first { " · worst first" } else { "" };
     let block = block.title(
         Line::from(format!(
-            " {} · {}/{} · a/A ",
+            " {}{time} · {}/{}{order} · a/A w ",
             furi.name,
             if n == 0 { 0 } else { app.angle + 1 },
             n
@@ -55,19 +70,25 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         );
         return;
     }
-    if inner.width <= LABEL_WIDTH + 4 || inner.height < 2 {
+    let label = if inner.width >= 90 {
+        WIDE_LABEL_WIDTH
+    } else {
+        LABEL_WIDTH
+    };
+    if inner.width <= label + TAG_WIDTH + 4 || inner.height < 2 {
         return;
     }
     let fit = (inner.height / 2) as usize;
     let points = app.points();
-    for (row, k) in (0..fit.min(n)).map(|r| (r, (app.angle + r) % n)) {
+    let order = app.angle_order();
+    for (row, k) in (0..fit.min(n)).map(|r| (r, order[(app.angle + r) % n])) {
         let y = inner.y + 2 * row as u16;
         let area = Rect {
             y,
             height: 2,
             ..inner
         };
-        draw_angle(frame, area, furi, &furi.traces[k], app.point, points);
+        draw_angle(frame, area, label, furi, &furi.traces[k], app.point, points);
     }
 }
 
@@ -82,15 +103,21 @@ fn mean_diff(furi: &FuriResult, name: &str) -> Option<f64> {
 fn draw_angle(
     frame: &mut Frame,
     area: Rect,
+    label_width: u16,
     furi: &FuriResult,
     trace: &AngleTrace,
     point: usize,
     points: usize,
 ) {
-    let name: String = trace.name.chars().take(LABEL_WIDTH as usize - 1).collect();
-    let diff = mean_diff(furi, &trace.name)
-        .map(|d| format!("|Δ| {d:.1}°"))
-        .unwrap_or_default();
+    // Both ends of a name tell: `r_forearm_plane_elev` is not `..._azim`.
+    let name = cut_middle(&trace.name, label_width as usize - 1);
+    let (student, teacher) = drawn_values(trace, furi);
+    let vertical = student.iter().all(Option::is_none) && !trace.student.is_empty();
+    let diff = match mean_diff(furi, &trace.name) {
+        Some(_) if vertical => "near vertical".to_string(),
+        Some(d) => format!("|Δ| {d:.1}°"),
+        None => String::new(),
+    };
     let label = Paragraph::new(vec![
         Line::styled(name, Style::new().add_modifier(Modifier::BOLD)),
         Line::styled(diff, Style::new().fg(Color::DarkGray)),
@@ -98,23 +125,33 @@ fn draw_angle(
     frame.render_widget(
         label,
         Rect {
-            width: LABEL_WIDTH,
+            width: label_width,
             ..area
         },
     );
     let plot = Rect {
-        x: area.x + LABEL_WIDTH,
-        width: area.width - LABEL_WIDTH,
+        x: area.x + label_width + TAG_WIDTH,
+        width: area.width - label_width - TAG_WIDTH,
         height: 1,
         ..area
     };
-    let (lo, hi) = range(trace);
+    let (lo, hi) = range(&student, &teacher);
     let width = plot.width as usize;
     let cursor = (points > 0).then(|| point * width / points.max(1));
-    for (row, (values, colour)) in [(&trace.student, STUDENT), (&trace.teacher, TEACHER)]
+    for (row, (values, colour, tag)) in [(&student, STUDENT, "S"), (&teacher, TEACHER, "T")]
         .into_iter()
         .enumerate()
     {
+        let y = plot.y + row as u16;
+        frame.render_widget(
+            Paragraph::new(Line::styled(tag, Style::new().fg(colour))),
+            Rect {
+                x: area.x + label_width,
+                y,
+                width: 1,
+                height: 1,
+            },
+        );
         let bars = bars(values, width, lo, hi, cursor);
         let spark = Sparkline::default()
             .data(bars)
@@ -132,15 +169,14 @@ fn draw_angle(
 }
 
 /// The common scale of student and teacher.
-fn range(trace: &AngleTrace) -> (f32, f32) {
-    let all = trace
-        .student
+fn range(student: &[Option<f64>], teacher: &[Option<f64>]) -> (f64, f64) {
+    let all = student
         .iter()
-        .chain(&trace.teacher)
+        .chain(teacher)
         .flatten()
         .copied()
         .filter(|v| v.is_finite());
-    let (lo, hi) = all.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| {
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
     if !lo.is_finite() {
@@ -155,10 +191,10 @@ fn range(trace: &AngleTrace) -> (f32, f32) {
 /// `values` resampled to `width` bars on 1..=8 (the eight heights of a one-row
 /// sparkline; the lowest value still shows), the cursor's bar highlighted.
 fn bars(
-    values: &[Option<f32>],
+    values: &[Option<f64>],
     width: usize,
-    lo: f32,
-    hi: f32,
+    lo: f64,
+    hi: f64,
     cursor: Option<usize>,
 ) -> Vec<SparklineBar> {
     if values.is_empty() {

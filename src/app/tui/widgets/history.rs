@@ -1,0 +1,221 @@
+//! The history view (`H`): the selected session's student across their takes of the
+//! story (the name before `take<N>`, or furi.toml's `[students] pattern`), in take
+//! order (folder, then take number). A table of the takes, then per furi three
+//! sparklines over the takes: the score, the duration difference and the mean tempo,
+//! each with its first and last value; `·` where the furi was absent.
+
+use super::{cut_middle, signed};
+use crate::app::sessions::Session;
+use crate::app::tui::listing::take_of;
+use crate::app::tui::state::App;
+use crate::app::tui::ui::pane_block;
+use crate::figures::takes::best_instance;
+use crate::report::{FuriResult, Report};
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Wrap};
+
+/// One take of the student: its label and report.
+struct Take<'a> {
+    label: String,
+    session: &'a Session,
+    report: &'a Report,
+}
+
+/// The student's takes of the selected session's story, in take order.
+fn takes(app: &App) -> Option<(String, String, Vec<Take<'_>>)> {
+    let selected = app.selected_session()?;
+    let story = selected.story()?.to_string();
+    let pattern = app.sessions.student_pattern();
+    let student = take_of(selected, pattern).student;
+    let mut takes: Vec<(String, Option<u64>, Take)> = app
+        .sessions
+        .sorted()
+        .into_iter()
+        .filter(|s| s.story() == Some(story.as_str()))
+        .filter(|s| take_of(s, pattern).student == student)
+        .filter_map(|s| {
+            let report = s.report.as_deref()?;
+            let name = take_of(s, pattern);
+            let folder = s
+                .name
+                .rsplit_once('/')
+                .map(|(f, _)| f.trim_start_matches(story.as_str()).trim_start_matches('/'))
+                .unwrap_or("")
+                .to_string();
+            let label = if folder.is_empty() {
+                name.take.clone()
+            } else {
+                format!("{folder}/{}", name.take)
+            };
+            Some((
+                folder,
+                name.number(),
+                Take {
+                    label,
+                    session: s,
+                    report,
+                },
+            ))
+        })
+        .collect();
+    takes.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
+    Some((student, story, takes.into_iter().map(|t| t.2).collect()))
+}
+
+const BARS: [char; 8] = ['▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
+
+/// Values as a one-row sparkline on their own scale (`·` for none).
+pub fn sparkline(values: &[Option<f64>]) -> String {
+    let known: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let lo = known.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = known.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    values
+        .iter()
+        .map(|v| match v.filter(|v| v.is_finite()) {
+            None => '·',
+            Some(_) if hi - lo < 1e-9 => BARS[3],
+            Some(v) => BARS[(((v - lo) / (hi - lo)) * 7.0).round().clamp(0.0, 7.0) as usize],
+        })
+        .collect()
+}
+
+fn mean_tempo(f: &FuriResult) -> Option<f64> {
+    let v: Vec<f64> = f.tempo_pct.iter().copied().filter(|v| v.is_finite()).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// `first→last` of the values there are.
+fn ends(values: &[Option<f64>], show: impl Fn(f64) -> String) -> String {
+    let known: Vec<f64> = values.iter().flatten().copied().collect();
+    match (known.first(), known.last()) {
+        (Some(a), Some(b)) if known.len() > 1 => format!("{}→{}", show(*a), show(*b)),
+        (Some(a), _) => show(*a),
+        _ => "-".into(),
+    }
+}
+
+fn furi_names(takes: &[Take]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for t in takes {
+        for r in &t.report.story.references {
+            if !names.contains(&r.name) {
+                names.push(r.name.clone());
+            }
+        }
+    }
+    names
+}
+
+pub fn lines(app: &App) -> Vec<Line<'static>> {
+    let bold = Style::new().add_modifier(Modifier::BOLD | Modifier::UNDERLINED);
+    let dim = Style::new().fg(Color::DarkGray);
+    let Some((student, story, takes)) = takes(app) else {
+        return vec![Line::styled(
+            "No history: select a session of a known story.",
+            dim,
+        )];
+    };
+    let who = if student.is_empty() {
+        "takes without a student's name".to_string()
+    } else {
+        format!("student {student}")
+    };
+    let mut out = vec![Line::styled(
+        format!("{who} · story {story} · {} takes analysed", takes.len()),
+        bold,
+    )];
+    if takes.is_empty() {
+        out.push(Line::styled("None of their takes is analysed yet.", dim));
+        return out;
+    }
+    let label_width = takes.iter().map(|t| t.label.chars().count()).max().unwrap_or(4).max(4);
+    out.push(Line::styled(
+        format!("  {:<label_width$}  score  found  Σ Δs      file", "take"),
+        dim,
+    ));
+    let selected = app.selected.as_deref();
+    for t in &takes {
+        let s = &t.report.summary;
+        let mark = if Some(t.session.path.as_path()) == selected {
+            "▶ "
+        } else {
+            "  "
+        };
+        let line = format!(
+            "{mark}{:<label_width$}  {:>5.1}  {:>2}/{:<2}  {:<8}  {}",
+            t.label,
+            s.score,
+            s.furi_found,
+            s.furi_expected,
+            format!("{}s", signed(s.total_duration_diff_s, 2)),
+            t.session.name
+        );
+        let style = if mark == "▶ " {
+            Style::new().add_modifier(Modifier::BOLD)
+        } else {
+            Style::new()
+        };
+        out.push(Line::styled(line, style));
+    }
+    out.push(Line::raw(""));
+    out.push(Line::styled(
+        "Per furi over the takes (first→last; · absent)",
+        bold,
+    ));
+    let names = furi_names(&takes);
+    let name_width = names.iter().map(|n| n.chars().count()).max().unwrap_or(4).min(18);
+    for name in names {
+        let found: Vec<Option<&FuriResult>> =
+            takes.iter().map(|t| best_instance(t.report, &name)).collect();
+        let score: Vec<Option<f64>> = found.iter().map(|f| f.map(|f| f.score)).collect();
+        let diff: Vec<Option<f64>> = found.iter().map(|f| f.map(|f| f.duration_diff_pct)).collect();
+        let tempo: Vec<Option<f64>> = found.iter().map(|f| f.and_then(mean_tempo)).collect();
+        out.push(Line::from(vec![
+            Span::styled(
+                format!("  {:<name_width$}", cut_middle(&name, name_width)),
+                Style::new().add_modifier(Modifier::BOLD),
+            ),
+            Span::styled("  score ", dim),
+            Span::styled(sparkline(&score), Style::new().fg(Color::Cyan)),
+            Span::raw(format!(" {:<11}", ends(&score, |v| format!("{v:.0}")))),
+            Span::styled(" Δdur ", dim),
+            Span::styled(sparkline(&diff), Style::new().fg(Color::Yellow)),
+            Span::raw(format!(" {:<11}", ends(&diff, |v| format!("{}%", signed(v, 0))))),
+            Span::styled(" tempo ", dim),
+            Span::styled(sparkline(&tempo), Style::new().fg(Color::Magenta)),
+            Span::raw(format!(" {}", ends(&tempo, |v| format!("{}%", signed(v, 0))))),
+        ]));
+    }
+    out
+}
+
+pub fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let block = pane_block(" History · H or Esc closes · j k scroll ", true);
+    let lines = lines(app);
+    let inner_height = area.height.saturating_sub(2);
+    let scroll = app
+        .view_scroll
+        .min((lines.len() as u16).saturating_sub(inner_height));
+    frame.render_widget(
+        Paragraph::new(lines)
+            .block(block)
+            .wrap(Wrap { trim: false })
+            .scroll((scroll, 0)),
+        area,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sparklines_scale_to_their_values_and_mark_the_absent() {
+        assert_eq!(sparkline(&[Some(0.0), Some(7.0), None, Some(3.5)]), "▁█·▅");
+        assert_eq!(sparkline(&[Some(5.0), Some(5.0)]), "▄▄");
+        assert_eq!(sparkline(&[None]), "·");
+    }
+}
