@@ -57,16 +57,17 @@ fn fails(out: &Output, file: &str, what: &str) -> String {
     line.to_string()
 }
 
-/// furi succeeded and printed a warning containing `what`.
+/// furi succeeded and printed a warning containing `what` (`info` in its output,
+/// `analyze` on standard error).
 #[track_caller]
 fn warns(out: &Output, what: &str) {
     let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        stdout.contains(what) || stderr.lines().any(|l| l.contains("warning") && l.contains(what)),
+        "no warning '{what}' in: {stdout}{stderr}"
     );
-    assert!(stdout.contains(what), "no warning '{what}' in: {stdout}");
 }
 
 fn info(path: &Path) -> Output {

@@ -1,4 +1,4 @@
-use super::AnalysisArgs;
+use super::PrepareArgs;
 use clap::Args;
 use furi::analysis::prepare;
 use furi::units::Frame;
@@ -14,11 +14,11 @@ pub struct AnglesArgs {
     #[arg(long)]
     pub csv: bool,
     #[command(flatten)]
-    pub analysis: AnalysisArgs,
+    pub prepare: PrepareArgs,
 }
 
 pub fn run(args: &AnglesArgs) -> anyhow::Result<ExitCode> {
-    let options = args.analysis.options()?;
+    let options = args.prepare.options_for(&args.file)?;
     let prepared = prepare(&args.file, &options)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());

@@ -18,6 +18,14 @@ pub struct ConvertArgs {
     /// Write samples at exactly 0,0,0 as missing (some tools write them for occlusions).
     #[arg(long)]
     pub zeros_missing: bool,
+    /// The file's vertical axis, instead of detecting it (the output is y up, as furi
+    /// CSV is read).
+    #[arg(long, value_name = "AXIS")]
+    pub up: Option<furi::recording::UpAxis>,
+    /// Marker set for finding the vertical axis from the standing pose (a preset or
+    /// a TOML file); default: the preset the labels fit.
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub markers: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -32,8 +40,9 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     };
     let recording = readers::read_path_with(&args.file, &options)?;
     let recording = readers::without_subject_prefixes(&recording);
+    let (recording, turned) = y_up(recording, args)?;
     let (recording, renamed) = csv_safe_labels(recording);
-    for warning in recording.meta.warnings.iter().chain(&renamed) {
+    for warning in recording.meta.warnings.iter().chain(&renamed).chain(&turned) {
         eprintln!("furi: {}: warning: {warning}", args.file.display());
     }
     let mut out = Vec::new();
@@ -45,6 +54,21 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
         None => super::print_stdout(&out)?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The recording turned so that y is up, as furi CSV is read (its vertical axis found
+/// as `furi info` finds it), with a note of the turn when there was one.
+fn y_up(recording: Recording, args: &ConvertArgs) -> anyhow::Result<(Recording, Vec<String>)> {
+    let set = match &args.markers {
+        Some(spec) => Some(super::load_marker_set(spec)?),
+        None => furi::marker_set::presets::detect(recording.labels()),
+    };
+    let (up, source) = super::info::vertical_axis(&recording, args.up, set.as_ref());
+    if up == furi::recording::UpAxis::Y {
+        return Ok((recording, Vec::new()));
+    }
+    let note = format!("turned to y up: the file's vertical axis is {up} ({source})");
+    Ok((recording.to_y_up(up), vec![note]))
 }
 
 /// Labels the native CSV header can hold: no separators, quotes or line breaks.

@@ -16,7 +16,7 @@ pub struct EvalArgs {
 }
 
 pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
-    let options = args.analysis.options()?;
+    let options = args.analysis.options_for(&args.dir)?;
     let evaluation = evaluate(&args.dir, &options)?;
     if args.json {
         super::print_stdout(serde_json::to_string_pretty(&evaluation)? + "\n")?;

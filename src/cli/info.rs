@@ -93,7 +93,7 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
 /// `--up`; y for furi's own CSV; the standing pose (head above the feet) when a
 /// marker set fits (`--markers`, or the preset the labels fit); what the file
 /// declares; a label-free guess from how the markers spread; the habit of the format.
-fn vertical_axis(
+pub(super) fn vertical_axis(
     recording: &Recording,
     given: Option<UpAxis>,
     set: Option<&MarkerSet>,
@@ -185,7 +185,13 @@ impl Info {
             "producer",
             self.producer.clone().unwrap_or_else(|| "not stated".into()),
         );
-        line("rate", format!("{} Hz", self.rate_hz));
+        line(
+            "rate",
+            format!(
+                "{} Hz",
+                furi::app::tui::widgets::details::trim_rate(self.rate_hz)
+            ),
+        );
         let last = self.first_frame + self.frames as i64 - 1;
         line(
             "frames",

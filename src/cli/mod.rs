@@ -58,27 +58,40 @@ pub enum Command {
     MakeSamples(samples::MakeSamplesArgs),
 }
 
-/// Options shared by every command that analyses a recording.
+/// Options of every command that reads a recording. A recording inside a capture
+/// folder is read with that folder's furi.toml (as the watcher reads it); each
+/// option given here overrides furi.toml's.
 #[derive(Debug, Clone, Args)]
-pub struct AnalysisArgs {
+pub struct PrepareArgs {
     /// Marker set: a preset name (paper32, plug-in-gait, cmu41) or a TOML file.
     #[arg(long, value_name = "PRESET|FILE")]
     pub markers: Option<String>,
     /// The file's vertical axis (x, y, z, -x, -y, -z); default y for furi CSV, else detected.
     #[arg(long, value_name = "AXIS")]
     pub up: Option<UpAxis>,
-    /// Length of the standing pose at the start of each recording, seconds.
-    #[arg(long, value_name = "SECS", default_value_t = 0.5)]
-    pub standing: f64,
-    /// Longest gap filled by interpolation, seconds.
-    #[arg(long, value_name = "SECS", default_value_t = 0.25)]
-    pub max_gap: f64,
+    /// Length of the standing pose at the start of each recording, seconds [default: 0.5].
+    #[arg(long, value_name = "SECS")]
+    pub standing: Option<f64>,
+    /// Longest gap filled by interpolation, seconds [default: 0.25].
+    #[arg(long, value_name = "SECS")]
+    pub max_gap: Option<f64>,
     /// Zero-lag Butterworth low-pass filter cut-off, Hz (after gap filling).
     #[arg(long, value_name = "HZ")]
     pub lowpass: Option<f64>,
-    /// Matching criterion.
-    #[arg(long, value_enum, default_value_t = CriterionArg::Features)]
-    pub criterion: CriterionArg,
+    /// Ignore the capture folder's furi.toml: defaults and the options given here only.
+    #[arg(long)]
+    pub no_config: bool,
+}
+
+/// Options shared by every command that analyses a session: how it is read, and the
+/// matching criterion.
+#[derive(Debug, Clone, Args)]
+pub struct AnalysisArgs {
+    #[command(flatten)]
+    pub prepare: PrepareArgs,
+    /// Matching criterion [default: features].
+    #[arg(long, value_enum)]
+    pub criterion: Option<CriterionArg>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -89,30 +102,82 @@ pub enum CriterionArg {
     Anchored,
 }
 
+impl PrepareArgs {
+    /// The options given here over `base` (furi.toml's, or the defaults).
+    pub fn over(&self, base: Options) -> anyhow::Result<Options> {
+        let mut o = base;
+        if let Some(s) = self.standing {
+            if !(s.is_finite() && s > 0.0) {
+                anyhow::bail!("--standing must be a positive number of seconds");
+            }
+            o.standing = Seconds(s);
+        }
+        if let Some(g) = self.max_gap {
+            if !(g.is_finite() && g >= 0.0) {
+                anyhow::bail!("--max-gap must be zero or a positive number of seconds");
+            }
+            o.max_gap = Seconds(g);
+        }
+        if let Some(hz) = self.lowpass {
+            if !(hz.is_finite() && hz > 0.0) {
+                anyhow::bail!("--lowpass must be a positive frequency in Hz");
+            }
+            o.lowpass_hz = Some(hz);
+        }
+        if self.up.is_some() {
+            o.up = self.up;
+        }
+        if let Some(m) = self.markers.as_deref() {
+            o.markers = Some(load_marker_set(m)?);
+        }
+        Ok(o)
+    }
+
+    /// The options for a recording at `path`: its capture folder's furi.toml (unless
+    /// `--no-config`), said on standard error, with the options given here over it.
+    pub fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
+        self.over(self.folder_base(path)?)
+    }
+
+    fn folder_base(&self, path: &Path) -> anyhow::Result<Options> {
+        if self.no_config {
+            return Ok(Options::default());
+        }
+        match furi::app::config::folder_options(path).map_err(anyhow::Error::msg)? {
+            Some((file, config)) => {
+                let here = std::env::current_dir().unwrap_or_default();
+                let shown = file.strip_prefix(&here).unwrap_or(&file);
+                eprintln!(
+                    "furi: options from {} (options given on the command line override it; --no-config ignores it)",
+                    shown.display()
+                );
+                Ok(config.options)
+            }
+            None => Ok(Options::default()),
+        }
+    }
+}
+
 impl AnalysisArgs {
+    /// The options from the command line alone, over the defaults.
     pub fn options(&self) -> anyhow::Result<Options> {
-        if !(self.standing.is_finite() && self.standing > 0.0) {
-            anyhow::bail!("--standing must be a positive number of seconds");
-        }
-        if !(self.max_gap.is_finite() && self.max_gap >= 0.0) {
-            anyhow::bail!("--max-gap must be zero or a positive number of seconds");
-        }
-        if let Some(hz) = self.lowpass
-            && !(hz.is_finite() && hz > 0.0)
-        {
-            anyhow::bail!("--lowpass must be a positive frequency in Hz");
-        }
-        Ok(Options {
-            up: self.up,
-            markers: self.markers.as_deref().map(load_marker_set).transpose()?,
-            standing: Seconds(self.standing),
-            max_gap: Seconds(self.max_gap),
-            criterion: match self.criterion {
+        self.with_criterion(self.prepare.over(Options::default())?)
+    }
+
+    /// The options for a session or capture folder at `path`: its furi.toml's, with
+    /// the command line's over them ([`PrepareArgs::options_for`]).
+    pub fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
+        self.with_criterion(self.prepare.options_for(path)?)
+    }
+
+    fn with_criterion(&self, mut options: Options) -> anyhow::Result<Options> {
+        if let Some(c) = self.criterion {
+            options.criterion = match c {
                 CriterionArg::Features => Criterion::Features,
                 CriterionArg::Anchored => Criterion::Anchored,
-            },
-            lowpass_hz: self.lowpass,
-        })
+            };
+        }
+        Ok(options)
     }
 }
 
@@ -124,12 +189,53 @@ pub fn analyse(
     options: &Options,
 ) -> anyhow::Result<(Story, PreparedRecording, Report)> {
     let (story, session) = rayon::join(
-        || load_story(teacher, options),
+        || load_teacher(teacher, options),
         || prepare(session, options),
     );
     let (story, session) = (story?, session?);
     let report = analyze_prepared(&session, &story, options, &mut |_| true)?;
     Ok((story, session, report))
+}
+
+/// A story folder's teacher files; a folder that holds story folders instead (a
+/// capture folder's `teacher/`) is an error that names them.
+pub fn load_teacher(dir: &Path, options: &Options) -> anyhow::Result<Story> {
+    match load_story(dir, options) {
+        Ok(story) => Ok(story),
+        Err(e) => {
+            let stories = story_folders(dir);
+            if stories.is_empty() {
+                return Err(e.into());
+            }
+            let first = dir.join(&stories[0]);
+            anyhow::bail!(
+                "{}: holds story folders, not a story's teacher files: {} (give one, as --teacher {})",
+                dir.display(),
+                stories.join(", "),
+                first.display()
+            )
+        }
+    }
+}
+
+/// The folders of `dir` that hold marker files (stories), by name.
+fn story_folders(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.is_dir()
+                && furi::story::marker_files(p)
+                    .map(|f| !f.is_empty())
+                    .unwrap_or(false)
+        })
+        .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    names
 }
 
 /// A preset name, or the path of a marker-set TOML file.

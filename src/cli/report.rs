@@ -24,7 +24,7 @@ pub struct ReportArgs {
 /// Analyses one session and writes its page, as the watcher writes it beside the
 /// report (without the link to the student's page, which only a reports folder has).
 pub fn run(args: &ReportArgs) -> anyhow::Result<ExitCode> {
-    let options = args.analysis.options()?;
+    let options = args.analysis.options_for(&args.session)?;
     let (story, session, report) = super::analyse(&args.session, &args.teacher, &options)?;
     let figures = story_figures(&report, &session, &story);
     let html = session_page(&PageInput {
