@@ -37,6 +37,16 @@ fn count_reports(dir: &Path) -> usize {
 /// Runs furi in an 80x24 pseudo-terminal (util-linux `script`), in `cwd` with `args`;
 /// `keys` is called with its input once it runs. The terminal's output.
 fn in_terminal(cwd: &Path, args: &str, keys: impl FnOnce(&mut dyn Write)) -> Option<String> {
+    in_terminal_with(cwd, args, &[], keys)
+}
+
+/// [`in_terminal`] with more environment (`NO_COLOR`, `TERM`).
+fn in_terminal_with(
+    cwd: &Path,
+    args: &str,
+    env: &[(&str, &str)],
+    keys: impl FnOnce(&mut dyn Write),
+) -> Option<String> {
     if Command::new("script").arg("--version").output().is_err() {
         eprintln!("util-linux `script` is not installed; skipped");
         return None;
@@ -50,6 +60,7 @@ fn in_terminal(cwd: &Path, args: &str, keys: impl FnOnce(&mut dyn Write)) -> Opt
         .current_dir(cwd)
         .env("TERM", "xterm-256color")
         .env_remove("NO_COLOR")
+        .envs(env.iter().copied())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -135,6 +146,26 @@ fn the_default_command_on_the_relative_samples_shows_the_figure() {
     assert!(again.contains("done (report)"), "{again}");
     assert!(!again.contains("No poses for this furi"), "{again}");
     assert!(braille(&again) > 8, "{again}");
+}
+
+/// Defect 3, in a real terminal: with `NO_COLOR` the selection is sent in reverse
+/// video and no colour sequence follows it (crossterm writes NO_COLOR's colour
+/// sequences empty, `ESC[;m`, which resets every attribute).
+#[test]
+fn no_color_keeps_reverse_video_in_the_terminal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = samples_copy(tmp.path());
+    let args = format!("watch '{}'", dir.display());
+    let Some(screen) = in_terminal_with(Path::new("/"), &args, &[("NO_COLOR", "1")], |keys| {
+        std::thread::sleep(Duration::from_secs(3));
+        keys.write_all(b"q").unwrap();
+    }) else {
+        return;
+    };
+    assert!(screen.contains("furi-exit=0"), "{screen}");
+    assert!(screen.contains(";7m") || screen.contains("[7m"), "no reverse video: {screen:?}");
+    assert!(!screen.contains("\x1b[;m"), "a colour sequence that resets reverse video: {screen:?}");
+    assert!(!screen.contains("\x1b[38;"), "a colour: {screen:?}");
 }
 
 fn run(args: &[&str], cwd: &Path) -> Output {

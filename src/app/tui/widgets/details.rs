@@ -217,9 +217,9 @@ fn gap_lines(r: &Report, out: &mut Vec<Line<'static>>) {
     }
 }
 
-fn quality_lines(r: &Report, out: &mut Vec<Line<'static>>) {
+fn quality_lines(r: &Report, width: usize, out: &mut Vec<Line<'static>>) {
     out.push(heading("Data quality per furi (share of its samples)"));
-    let width = r
+    let name_width = r
         .furi
         .iter()
         .map(|f| f.name.chars().count())
@@ -233,21 +233,28 @@ fn quality_lines(r: &Report, out: &mut Vec<Line<'static>>) {
             match r.quality(f) {
                 None => "not in this report (made before furi kept the gaps' places)".into(),
                 Some(q) => {
+                    // The marker most made up or missing, by the share of the furi's
+                    // frames.
                     let worst = q
                         .worst
                         .map(|(m, filled, missing)| {
-                            format!(
-                                " · most: {m}, {} filled, {} missing",
-                                pct(filled),
-                                pct(missing)
-                            )
+                            let parts: Vec<String> = [(filled, "filled"), (missing, "missing")]
+                                .into_iter()
+                                .filter(|(v, _)| *v > 0.0)
+                                .map(|(v, what)| format!("{} {what}", pct(v)))
+                                .collect();
+                            format!(" · most: marker {m}, {}", parts.join(", "))
                         })
                         .unwrap_or_default();
                     format!("filled {} · missing {}{worst}", pct(q.filled), pct(q.missing))
                 }
             }
         };
-        out.push(Line::raw(format!("  {:<width$}  {text}", f.name)));
+        let lead = name_width + 4;
+        for (i, line) in wrap(&text, width.saturating_sub(lead)).into_iter().enumerate() {
+            let name = if i == 0 { f.name.as_str() } else { "" };
+            out.push(Line::raw(format!("  {name:<name_width$}  {line}")));
+        }
     }
 }
 
@@ -271,7 +278,7 @@ pub fn lines(app: &App, width: usize) -> Vec<Line<'static>> {
         out.push(Line::raw(""));
         gap_lines(r, &mut out);
         out.push(Line::raw(""));
-        quality_lines(r, &mut out);
+        quality_lines(r, width, &mut out);
     }
     out
 }
@@ -295,4 +302,16 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             .scroll((scroll, 0)),
         area,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_without_float_noise() {
+        assert_eq!(trim_rate(65.03642272949219), "65.036");
+        assert_eq!(trim_rate(120.0), "120");
+        assert_eq!(trim_rate(59.94), "59.94");
+    }
 }

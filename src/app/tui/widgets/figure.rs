@@ -73,17 +73,6 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         );
     };
     let i = app.point.min(figure.student.len() - 1);
-    let time = app
-        .cursor_time()
-        .map(|t| format!(" · t {t:.2}s"))
-        .unwrap_or_default();
-    // The frames only where the title has room for them beside the legend.
-    let frames = furi
-        .aligned_frames
-        .get(i)
-        .filter(|_| area.width >= 76)
-        .map(|[s, t]| format!(" · frames {s}↔{t}"))
-        .unwrap_or_default();
     let plain = app.colors == ColorMode::None;
     let legend = if plain {
         Line::from(" ⣿ student • teacher ")
@@ -93,9 +82,22 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
             Span::styled(" ━ teacher ", Style::new().fg(TEACHER)),
         ])
     };
-    let block = block
-        .title(format!("{}/{}{time}{frames} ", i + 1, figure.student.len()))
-        .title(legend.right_aligned());
+    // The point, then its time and frames where the title has room for them beside
+    // the pane's name and the legend (the angles' title has the time too).
+    let room = (area.width as usize).saturating_sub(2 + " Figure ".len() + legend.width() + 1);
+    let mut title = format!(" {}/{}", i + 1, figure.student.len());
+    let time = app.cursor_time().map(|t| format!(" · t {t:.2}s"));
+    let frames = furi
+        .aligned_frames
+        .get(i)
+        .map(|[s, t]| format!(" · frames {s}↔{t}"));
+    for part in [time, frames].into_iter().flatten() {
+        if title.chars().count() + part.chars().count() < room {
+            title.push_str(&part);
+        }
+    }
+    title.push(' ');
+    let block = block.title(title).title(legend.right_aligned());
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let halves: [Rect; 2] =

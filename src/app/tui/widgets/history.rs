@@ -67,16 +67,23 @@ fn takes(app: &App) -> Option<(String, String, Vec<Take<'_>>)> {
 
 const BARS: [char; 8] = ['▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
 
-/// Values as a one-row sparkline on their own scale (`·` for none).
+/// The least span of a sparkline's scale (score points, percent): a change of one
+/// point between takes stays a small step.
+const MIN_SPAN: f64 = 10.0;
+
+/// Values as a one-row sparkline on their own scale, at least [`MIN_SPAN`] tall
+/// around their middle (`·` for none).
 pub fn sparkline(values: &[Option<f64>]) -> String {
     let known: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
     let lo = known.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = known.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mid = (lo + hi) / 2.0;
+    let half = ((hi - lo) / 2.0).max(MIN_SPAN / 2.0);
+    let (lo, hi) = (mid - half, mid + half);
     values
         .iter()
         .map(|v| match v.filter(|v| v.is_finite()) {
             None => '·',
-            Some(_) if hi - lo < 1e-9 => BARS[3],
             Some(v) => BARS[(((v - lo) / (hi - lo)) * 7.0).round().clamp(0.0, 7.0) as usize],
         })
         .collect()
@@ -214,8 +221,10 @@ mod tests {
 
     #[test]
     fn sparklines_scale_to_their_values_and_mark_the_absent() {
-        assert_eq!(sparkline(&[Some(0.0), Some(7.0), None, Some(3.5)]), "▁█·▅");
-        assert_eq!(sparkline(&[Some(5.0), Some(5.0)]), "▄▄");
+        assert_eq!(sparkline(&[Some(0.0), Some(70.0), None, Some(35.0)]), "▁█·▅");
+        assert_eq!(sparkline(&[Some(5.0), Some(5.0)]), "▅▅");
+        // Within the least span: small steps.
+        assert_eq!(sparkline(&[Some(73.0), Some(74.0), Some(74.0)]), "▄▅▅");
         assert_eq!(sparkline(&[None]), "·");
     }
 }

@@ -47,15 +47,18 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         .map(|t| format!(" · t {t:.2}s"))
         .unwrap_or_default();
     let order = if app.worst_first { " · worst first" } else { "" };
-    let block = block.title(
-        Line::from(format!(
-            " {}{time} · {}/{}{order} · a/A w ",
-            furi.name,
-            if n == 0 { 0 } else { app.angle + 1 },
-            n
-        ))
-        .right_aligned(),
-    );
+    // The furi, then what fits beside the pane's name: the cursor's time, the angle
+    // shown, the order, the keys.
+    let room = (area.width as usize).saturating_sub(" Angles ".len() + 4);
+    let mut title = format!(" {}", furi.name);
+    let position = format!(" · {}/{}", if n == 0 { 0 } else { app.angle + 1 }, n);
+    for part in [time.as_str(), position.as_str(), order, " · a/A w"] {
+        if title.chars().count() + part.chars().count() < room {
+            title.push_str(part);
+        }
+    }
+    title.push(' ');
+    let block = block.title(Line::from(title).right_aligned());
     let inner = block.inner(area);
     frame.render_widget(block, area);
     if n == 0 {
