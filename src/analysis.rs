@@ -105,7 +105,10 @@ pub fn prepare_recording(
         Some(set) => (set.clone(), "given"),
         None => match presets::detect(recording.labels()) {
             Some(set) => (set, "chosen from the labels"),
-            None => (MarkerSet::paper32(), "the default (no preset fits the labels)"),
+            None => (
+                MarkerSet::paper32(),
+                "the default (no preset fits the labels)",
+            ),
         },
     };
     let resolved = marker_set.resolve(recording.labels()).map_err(fail)?;

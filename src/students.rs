@@ -87,7 +87,9 @@ impl StemPattern {
     /// The student and the take of a stem, when the stem has this shape.
     pub fn split(&self, stem: &str) -> Option<TakeName> {
         let [before, between, after] = &self.parts;
-        let inner = stem.strip_prefix(before.as_str())?.strip_suffix(after.as_str())?;
+        let inner = stem
+            .strip_prefix(before.as_str())?
+            .strip_suffix(after.as_str())?;
         let (a, b) = inner.split_once(between.as_str())?;
         if a.is_empty() || b.is_empty() {
             return None;

@@ -65,7 +65,10 @@ fn warns(out: &Output, what: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(
-        stdout.contains(what) || stderr.lines().any(|l| l.contains("warning") && l.contains(what)),
+        stdout.contains(what)
+            || stderr
+                .lines()
+                .any(|l| l.contains("warning") && l.contains(what)),
         "no warning '{what}' in: {stdout}{stderr}"
     );
 }

@@ -149,6 +149,19 @@ fn info_prints_an_aligned_block() {
     assert!(rows.iter().all(|r| r.find('%') == column), "{text}");
 }
 
+/// The vertical axis `furi info` finds for a file.
+fn info_up(file: &Path) -> furi::recording::UpAxis {
+    let out = furi(&["info", file.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["up"].as_str().unwrap().parse().unwrap()
+}
+
+/// What `furi convert` writes for `file`: its recording turned to y up (furi CSV is
+/// read as y up), by the axis `furi info` finds.
+fn y_up(file: &Path) -> Recording {
+    readers::read_path(file).unwrap().to_y_up(info_up(file))
+}
+
 /// Same shape, same samples missing, positions within the 0.005 mm the CSV prints.
 fn assert_same(original: &Recording, converted: &Recording) {
     let bare: Vec<&str> = original
@@ -188,7 +201,7 @@ fn convert_to_stdout_reads_back_as_the_original() {
         let converted = readers::read_bytes(&out.stdout, Some("csv".into()))
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(converted.meta.format.name(), "native-csv");
-        assert_same(&readers::read_path(&file).unwrap(), &converted);
+        assert_same(&y_up(&file), &converted);
     }
 }
 
@@ -208,13 +221,13 @@ fn convert_to_a_file_writes_millimetres_atomically() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(out.stdout.is_empty(), "nothing on stdout with -o");
     let converted = readers::read_path(&out_path).unwrap();
+    assert_same(&y_up(&file), &converted);
+    // Metres became millimetres: the first C7 sample is about -0.372 m on the file's x.
     let original = readers::read_path(&file).unwrap();
-    assert_same(&original, &converted);
-    // Metres became millimetres: the first C7 sample is about -0.372 m.
     assert!(
-        (converted.positions()[0].x + 372.0).abs() < 0.6,
+        (original.positions()[0].x + 372.0).abs() < 0.6,
         "{}",
-        converted.positions()[0]
+        original.positions()[0]
     );
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -75,7 +75,11 @@ fn in_terminal_with(
 fn wait_for(what: &str, ok: impl Fn() -> bool) {
     let start = Instant::now();
     while !ok() {
-        assert!(start.elapsed() < support::WAIT, "{what}: not after {:?}", support::WAIT);
+        assert!(
+            start.elapsed() < support::WAIT,
+            "{what}: not after {:?}",
+            support::WAIT
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -100,7 +104,9 @@ fn the_default_command_on_the_relative_samples_shows_the_figure() {
         .filter(|e| e.file_type().is_file())
         .count();
     let Some(screen) = in_terminal(tmp.path(), "", |keys| {
-        wait_for("every session's report", || count_reports(&reports) == sessions);
+        wait_for("every session's report", || {
+            count_reports(&reports) == sessions
+        });
         std::thread::sleep(Duration::from_millis(500));
         // The detail pane to the figure, then quit once it is drawn.
         keys.write_all(b"vv").unwrap();
@@ -163,8 +169,14 @@ fn no_color_keeps_reverse_video_in_the_terminal() {
         return;
     };
     assert!(screen.contains("furi-exit=0"), "{screen}");
-    assert!(screen.contains(";7m") || screen.contains("[7m"), "no reverse video: {screen:?}");
-    assert!(!screen.contains("\x1b[;m"), "a colour sequence that resets reverse video: {screen:?}");
+    assert!(
+        screen.contains(";7m") || screen.contains("[7m"),
+        "no reverse video: {screen:?}"
+    );
+    assert!(
+        !screen.contains("\x1b[;m"),
+        "a colour sequence that resets reverse video: {screen:?}"
+    );
     assert!(!screen.contains("\x1b[38;"), "a colour: {screen:?}");
 }
 
@@ -232,7 +244,11 @@ fn analyze_finds_the_story_and_takes_a_whole_folder() {
     assert_eq!(v["story"]["name"], "fuji_musume");
     let out = run(&["analyze", "/etc/hostname"], Path::new("/"));
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("--teacher"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("--teacher"),
+        "{}",
+        text(&out.stderr)
+    );
     let table = text(&stdout_of(furi().arg("analyze").arg(&here)));
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(lines.len(), 15, "{table}");
@@ -243,7 +259,10 @@ fn analyze_finds_the_story_and_takes_a_whole_folder() {
             && lines[0].contains("3/3 found"),
         "{table}"
     );
-    assert!(table.contains("2/3 found"), "s2_take3 leaves a furi out: {table}");
+    assert!(
+        table.contains("2/3 found"),
+        "s2_take3 leaves a furi out: {table}"
+    );
     assert_eq!(lines[14], "14 sessions, 14 analysed, 0 failed");
     assert!(!table.contains("-0.00"), "{table}");
 }
@@ -323,7 +342,11 @@ fn z_up_trc(session: &Path) -> String {
         out.push_str(&format!("{}\t{}", f + 1, row[1]));
         for xyz in row[2..].chunks(3) {
             // y up to z up: (x, y, z) -> (x, -z, y).
-            match (xyz[0].parse::<f64>(), xyz[1].parse::<f64>(), xyz[2].parse::<f64>()) {
+            match (
+                xyz[0].parse::<f64>(),
+                xyz[1].parse::<f64>(),
+                xyz[2].parse::<f64>(),
+            ) {
                 (Ok(x), Ok(y), Ok(z)) => out.push_str(&format!("\t{x}\t{}\t{y}", -z)),
                 _ => out.push_str("\t\t\t"),
             }
@@ -350,7 +373,11 @@ fn convert_turns_a_z_up_file_to_y_up() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stderr).contains("turned to y up"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("turned to y up"),
+        "{}",
+        text(&out.stderr)
+    );
     let converted = text(&stdout_of(furi().arg("angles").arg(&csv)));
     let original = text(&stdout_of(furi().arg("angles").arg(&session)));
     // The same angles as the original y-up session (the first line names the file).
@@ -395,7 +422,11 @@ fn compare_says_what_it_cannot_compare() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
-    assert!(text(&out.stderr).contains("nothing to compare"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("nothing to compare"),
+        "{}",
+        text(&out.stderr)
+    );
     // s2_take3 leaves 02_mikaeri out: named, the rest compared.
     let out = furi()
         .arg("compare")
@@ -411,7 +442,12 @@ fn compare_says_what_it_cannot_compare() {
         "{}",
         text(&out.stderr)
     );
-    assert_eq!(text(&out.stdout).lines().count(), 3, "{}", text(&out.stdout));
+    assert_eq!(
+        text(&out.stdout).lines().count(),
+        3,
+        "{}",
+        text(&out.stdout)
+    );
 }
 
 /// Defect 11: a teacher file's problems are warned, naming the file: a TRC header
@@ -452,7 +488,14 @@ fn teacher_files_problems_are_warned() {
     std::fs::write(story.join("02_mikaeri.csv"), lines.join("\n") + "\n").unwrap();
     // 03: a TRC whose header claims 2,000,000,000 frames.
     let trc = z_up_trc(&teacher.join("03_kazashi.csv"));
-    let frames = trc.lines().nth(2).unwrap().split('\t').nth(2).unwrap().to_string();
+    let frames = trc
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split('\t')
+        .nth(2)
+        .unwrap()
+        .to_string();
     let trc = trc.replacen(&format!("\t{frames}\t"), "\t2000000000\t", 1);
     std::fs::write(story.join("03_kazashi.trc"), trc).unwrap();
     // A folder named like a teacher file.
@@ -475,9 +518,19 @@ fn teacher_files_problems_are_warned() {
         .iter()
         .map(|w| w.as_str().unwrap())
         .collect();
-    let has = |file: &str, what: &str| warnings.iter().any(|w| w.contains(file) && w.contains(what));
-    assert!(has("01_sashi_ogi.csv", "beyond any capture volume"), "{warnings:#?}");
-    assert!(has("02_mikaeri.csv", "waist triangle missing"), "{warnings:#?}");
+    let has = |file: &str, what: &str| {
+        warnings
+            .iter()
+            .any(|w| w.contains(file) && w.contains(what))
+    };
+    assert!(
+        has("01_sashi_ogi.csv", "beyond any capture volume"),
+        "{warnings:#?}"
+    );
+    assert!(
+        has("02_mikaeri.csv", "waist triangle missing"),
+        "{warnings:#?}"
+    );
     assert!(has("03_kazashi.trc", "2000000000"), "{warnings:#?}");
     assert!(has("04_x.csv", "not a file"), "{warnings:#?}");
     // Without --json, on standard error.
@@ -518,14 +571,21 @@ fn a_writer_pausing_between_chunks_never_makes_an_error() {
     let path = dir.join("sessions/fuji_musume/s1_take1.csv");
     std::fs::write(&path, &bytes[..cut]).unwrap();
     std::thread::sleep(Duration::from_millis(1500));
-    let mut file = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .unwrap();
     file.write_all(&bytes[cut..]).unwrap();
     drop(file);
     live.wait_until("the whole take analysed", |app| {
         support::settled(app, 1) && support::rows(app)[0].report_size == Some(bytes.len() as u64)
     });
     let log = live.log();
-    assert!(log.failed.is_empty(), "an error was shown: {:?}", log.failed);
+    assert!(
+        log.failed.is_empty(),
+        "an error was shown: {:?}",
+        log.failed
+    );
     drop(log);
     live.stop();
 }

@@ -759,7 +759,10 @@ fn without_colour_the_selection_shows_and_no_colour_is_sent() {
         let reversed = (0..size.0)
             .filter(|&x| buf[(x, row as u16)].modifier.contains(Modifier::REVERSED))
             .count();
-        assert!(reversed > 20, "{reversed} reversed cells on the selected row");
+        assert!(
+            reversed > 20,
+            "{reversed} reversed cells on the selected row"
+        );
         // The student's and the teacher's traces are labelled.
         assert!(frame.contains("S ") && frame.contains("T "), "{frame}");
     }
@@ -911,7 +914,8 @@ fn warnings_are_marked_on_the_row_and_listed_in_the_details() {
 fn a_furi_toml_error_is_whole_in_the_details() {
     let size = (80, 24);
     let mut app = app(size);
-    let error = "furi.toml: [analysis] unknown criterion 'best' (features or anchored) (defaults used)";
+    let error =
+        "furi.toml: [analysis] unknown criterion 'best' (features or anchored) (defaults used)";
     app.handle(
         AppEvent::Watch(WatchEvent::Config {
             options: Arc::new(Options::default()),
@@ -925,7 +929,10 @@ fn a_furi_toml_error_is_whole_in_the_details() {
     let frame = render(&app, size);
     let status = frame.lines().last().unwrap();
     assert!(status.contains("furi.toml cannot be used") || status.contains("furi.toml!"));
-    assert!(status.contains("0 sessions"), "the counts still show: {status}");
+    assert!(
+        status.contains("0 sessions"),
+        "the counts still show: {status}"
+    );
     key(&mut app, KeyCode::Char('d'), t(3));
     let frame = render(&app, size);
     assert!(
@@ -942,7 +949,10 @@ fn narrow_panes_round_numbers_and_keep_both_ends_of_names() {
     let frame = render(&app, size);
     assert!(frame.contains("+14.1%"), "{frame}");
     assert!(frame.contains("+1.00"), "{frame}");
-    assert!(!frame.contains("-0.00") && !frame.contains("Σ-0.00"), "{frame}");
+    assert!(
+        !frame.contains("-0.00") && !frame.contains("Σ-0.00"),
+        "{frame}"
+    );
     // A pane too narrow for two decimals rounds to one.
     let size = (60, 24);
     let frame = render(&finished(size), size);
@@ -959,7 +969,10 @@ fn narrow_panes_round_numbers_and_keep_both_ends_of_names() {
     let mut app = app_with(size, Arc::new(report));
     key(&mut app, KeyCode::Char(']'), t(3));
     let frame = render(&app, size);
-    assert!(frame.contains("_elev") && frame.contains("_azim"), "{frame}");
+    assert!(
+        frame.contains("_elev") && frame.contains("_azim"),
+        "{frame}"
+    );
 }
 
 /// An app with one analysed session of the given report.
@@ -1039,11 +1052,14 @@ fn worst_angle_first_and_the_cursor_time_in_the_titles() {
     let mut app = finished(size);
     key(&mut app, KeyCode::Char('w'), t(20));
     let frame = render(&app, size);
-    assert!(frame.contains("worst first"), "{frame}");
+    assert!(
+        frame.contains("· by |Δ|"),
+        "the order in the title: {frame}"
+    );
     // head_azimuth has the largest mean |Δ| of the fixture (14.0°).
     let first = frame
         .lines()
-        .find(|l| l.contains("|Δ|"))
+        .find(|l| l.contains("│|Δ|"))
         .expect("an angle shown");
     assert!(first.contains("14.0°"), "{first}");
     // The cursor at point 20 of 60 of 02_sashi: frame 1176 + 20 * 971 / 60 = 1499,
@@ -1064,7 +1080,10 @@ fn the_figure_fills_the_screen_at_80x24() {
     answer_figures(&mut app, effects, t(16));
     assert!(app.zoom);
     let frame = render(&app, size);
-    assert!(frame.contains("Figure") && frame.contains("front"), "{frame}");
+    assert!(
+        frame.contains("Figure") && frame.contains("front"),
+        "{frame}"
+    );
     let braille = frame
         .chars()
         .filter(|c| ('\u{2801}'..='\u{28ff}').contains(c))
@@ -1091,7 +1110,13 @@ fn the_figure_fills_the_screen_at_80x24() {
 fn the_sessions_filter_and_sort() {
     let size = (120, 40);
     let mut app = finished(size);
-    let job = ready(&mut app, "momiji/anna-take1.csv", Some("momiji"), 2_000, t(20));
+    let job = ready(
+        &mut app,
+        "momiji/anna-take1.csv",
+        Some("momiji"),
+        2_000,
+        t(20),
+    );
     worker(
         &mut app,
         WorkerEvent::Finished {
@@ -1168,7 +1193,10 @@ fn error_rows_say_why_and_a_repeated_furi_keeps_its_colour() {
         t(4),
     );
     let frame = render(&app, size);
-    assert!(!frame.contains("No furi until the session is analysed"), "{frame}");
+    assert!(
+        !frame.contains("No furi until the session is analysed"),
+        "{frame}"
+    );
     assert!(frame.contains("could not be analysed"), "{frame}");
     let mut report = (*hanami_take1()).clone();
     let mut again = report.furi[0].clone();

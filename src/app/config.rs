@@ -138,7 +138,8 @@ pub fn parse_config(text: &str) -> Result<FolderConfig, String> {
     let student_pattern = match &file.students.pattern {
         None => None,
         Some(p) => Some(
-            crate::students::StemPattern::parse(p).map_err(|e| format!("[students] pattern: {e}"))?,
+            crate::students::StemPattern::parse(p)
+                .map_err(|e| format!("[students] pattern: {e}"))?,
         ),
     };
     Ok(FolderConfig {
@@ -270,7 +271,10 @@ const CONFIG_NAME: &str = super::layout::CONFIG;
 /// A path as the user would write it: relative to the working folder when under it.
 fn shown(path: &Path) -> String {
     let here = std::env::current_dir().unwrap_or_default();
-    path.strip_prefix(&here).unwrap_or(path).display().to_string()
+    path.strip_prefix(&here)
+        .unwrap_or(path)
+        .display()
+        .to_string()
 }
 
 /// The file's text, unless it is a symbolic link out of its folder (the capture

@@ -181,7 +181,10 @@ pub enum Outcome {
     /// The file did not read, but it grew while it was read or was changed only
     /// moments ago: a writer that paused, not an error yet. Tried again after `wait`
     /// (the reason is for the log).
-    Unsettled { reason: String, wait: Duration },
+    Unsettled {
+        reason: String,
+        wait: Duration,
+    },
     /// Cancelled, or the file changed while it was analysed.
     Cancelled,
     /// The file disappeared.

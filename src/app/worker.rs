@@ -345,7 +345,10 @@ impl Lane {
         let (Some((story_name, mut report, story)), Some(Ok(session))) = (best, session) else {
             if unreadable && let Some(wait) = still_written(&job.session, before, job.settle) {
                 let reason = errors.join("; ");
-                log::info!("{}: not complete yet ({reason})", job.layout.display(&job.session));
+                log::info!(
+                    "{}: not complete yet ({reason})",
+                    job.layout.display(&job.session)
+                );
                 return Outcome::Unsettled { reason, wait };
             }
             return Outcome::Failed(if errors.is_empty() {

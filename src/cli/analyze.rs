@@ -54,31 +54,28 @@ fn warn(report: &Report) {
 /// The teacher folder of a session in a capture folder: `teacher/<story>/` for
 /// `sessions/<story>/...`.
 fn story_dir_of(session: &Path) -> anyhow::Result<PathBuf> {
-    let Some(root) = capture_folder_of(session) else {
+    let Some((layout, story)) = super::capture_story(session) else {
         anyhow::bail!(
             "{}: not in a capture folder (DIR/sessions/<story>/): give the story's teacher folder with --teacher",
             session.display()
         );
     };
-    let layout = CaptureLayout::new(&root);
-    let absolute = absolute(session);
-    match layout.classify(&absolute, false) {
-        Kind::Session { story: Some(story) } => {
-            let dir = layout.story_dir(&story);
-            if !dir.is_dir() {
-                anyhow::bail!(
-                    "{}: no teacher folder for story '{story}' ({})",
-                    session.display(),
-                    shown(&dir, session, &root)
-                );
-            }
-            Ok(shown_path(&dir, session, &root))
-        }
-        _ => anyhow::bail!(
+    let Some(story) = story else {
+        anyhow::bail!(
             "{}: not in a story's folder (sessions/<story>/): give the story's teacher folder with --teacher",
             session.display()
-        ),
+        );
+    };
+    let dir = layout.story_dir(&story);
+    let dir = shown_path(&dir, session, &layout.root);
+    if !dir.is_dir() {
+        anyhow::bail!(
+            "{}: no teacher folder for story '{story}' ({})",
+            session.display(),
+            dir.display()
+        );
     }
+    Ok(dir)
 }
 
 fn absolute(path: &Path) -> PathBuf {
@@ -102,10 +99,6 @@ fn shown_path(path: &Path, given: &Path, root: &Path) -> PathBuf {
         Ok(rel) => rel.to_path_buf(),
         Err(_) => root.join(path.strip_prefix(root).unwrap_or(path)),
     }
-}
-
-fn shown(path: &Path, given: &Path, root: &Path) -> String {
-    shown_path(path, given, root).display().to_string()
 }
 
 /// Every session of a capture folder, or of a folder inside its `sessions/`, by path.
@@ -160,7 +153,9 @@ fn analyse_one(
     .map_err(|e: anyhow::Error| {
         let text = e.to_string();
         let prefix = format!("{}: ", file.display());
-        text.strip_prefix(&prefix).map(str::to_string).unwrap_or(text)
+        text.strip_prefix(&prefix)
+            .map(str::to_string)
+            .unwrap_or(text)
     });
     Outcome { name, result }
 }
@@ -169,7 +164,10 @@ fn analyse_one(
 fn run_folder(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
     let (layout, files) = sessions_in(&args.session)?;
     if files.is_empty() {
-        anyhow::bail!("{}: no sessions (.csv, .trc, .c3d under sessions/)", args.session.display());
+        anyhow::bail!(
+            "{}: no sessions (.csv, .trc, .c3d under sessions/)",
+            args.session.display()
+        );
     }
     // One furi.toml for the whole folder.
     let options = args.analysis.options_for(&args.session)?;

@@ -1,8 +1,6 @@
 use super::AnalysisArgs;
 use clap::Args;
 use furi::analysis::{analyze_prepared, prepare};
-use furi::app::config::capture_folder_of;
-use furi::app::layout::{CaptureLayout, Kind};
 use furi::consistency::{TakeConsistency, compare_takes};
 use furi::report::Report;
 use std::path::{Path, PathBuf};
@@ -69,15 +67,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
 
 /// Takes in capture folders of two different stories cannot be compared.
 fn same_story(a: &Path, b: &Path) -> anyhow::Result<()> {
-    let story = |p: &Path| {
-        let root = capture_folder_of(p)?;
-        let layout = CaptureLayout::new(&root);
-        let abs = std::env::current_dir().ok()?.join(p);
-        match layout.classify(&abs, false) {
-            Kind::Session { story } => story,
-            _ => None,
-        }
-    };
+    let story = |p: &Path| super::capture_story(p).and_then(|(_, story)| story);
     if let (Some(x), Some(y)) = (story(a), story(b))
         && x != y
     {

@@ -42,7 +42,13 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     let recording = readers::without_subject_prefixes(&recording);
     let (recording, turned) = y_up(recording, args)?;
     let (recording, renamed) = csv_safe_labels(recording);
-    for warning in recording.meta.warnings.iter().chain(&renamed).chain(&turned) {
+    for warning in recording
+        .meta
+        .warnings
+        .iter()
+        .chain(&renamed)
+        .chain(&turned)
+    {
         eprintln!("furi: {}: warning: {warning}", args.file.display());
     }
     let mut out = Vec::new();

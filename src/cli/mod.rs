@@ -238,6 +238,20 @@ fn story_folders(dir: &Path) -> Vec<String> {
     names
 }
 
+/// The capture folder a file is in, and the story of its folder under `sessions/`
+/// (None for a file directly there or elsewhere in the folder).
+pub fn capture_story(path: &Path) -> Option<(furi::app::layout::CaptureLayout, Option<String>)> {
+    use furi::app::layout::{CaptureLayout, Kind};
+    let root = furi::app::config::capture_folder_of(path)?;
+    let layout = CaptureLayout::new(&root);
+    let absolute = std::env::current_dir().ok()?.join(path);
+    let story = match layout.classify(&absolute, false) {
+        Kind::Session { story } => story,
+        _ => None,
+    };
+    Some((layout, story))
+}
+
 /// A preset name, or the path of a marker-set TOML file.
 pub fn load_marker_set(spec: &str) -> anyhow::Result<MarkerSet> {
     let path = Path::new(spec);

@@ -139,7 +139,7 @@ pub fn duration_chart(takes: &[Take], furi: &str) -> Chart {
 }
 
 /// Mean, lowest and highest of a furi's tempo curve.
-fn tempo_summary(f: &FuriResult) -> Option<(f64, f64, f64)> {
+pub fn tempo_summary(f: &FuriResult) -> Option<(f64, f64, f64)> {
     let v: Vec<f64> = f
         .tempo_pct
         .iter()

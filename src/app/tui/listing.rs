@@ -55,7 +55,11 @@ fn words(session: &Session, pattern: Option<&StemPattern>) -> Vec<String> {
         take.take,
         status_word(session).to_string(),
     ];
-    if session.report.as_ref().is_some_and(|r| !r.warnings.is_empty()) {
+    if session
+        .report
+        .as_ref()
+        .is_some_and(|r| !r.warnings.is_empty())
+    {
         words.push("warning".into());
     }
     words.into_iter().map(|w| w.to_lowercase()).collect()
@@ -79,7 +83,9 @@ pub fn matches(session: &Session, filter: &str, pattern: Option<&StemPattern>) -
         return true;
     }
     let words = words(session, pattern);
-    terms.iter().all(|t| words.iter().any(|w| w.contains(t.as_str())))
+    terms
+        .iter()
+        .all(|t| words.iter().any(|w| w.contains(t.as_str())))
 }
 
 /// `rows` (newest first, as the model gives them) in the order asked for; stable, so
@@ -96,9 +102,9 @@ pub fn arrange(rows: &mut [&Session], sort: SortKey, errors_first: bool) {
                 (None, None) => std::cmp::Ordering::Equal,
             }
         }),
-        SortKey::Name => rows.sort_by(|a, b| {
-            (a.story(), a.name.as_str()).cmp(&(b.story(), b.name.as_str()))
-        }),
+        SortKey::Name => {
+            rows.sort_by(|a, b| (a.story(), a.name.as_str()).cmp(&(b.story(), b.name.as_str())))
+        }
     }
     if errors_first {
         rows.sort_by_key(|s| !matches!(s.status, Status::Error(_)));

@@ -611,8 +611,12 @@ impl App {
         match key.code {
             KeyCode::Esc => self.view = None,
             code if code == closes => self.view = None,
-            KeyCode::Up | KeyCode::Char('k') => self.view_scroll = self.view_scroll.saturating_sub(1),
-            KeyCode::Down | KeyCode::Char('j') => self.view_scroll = self.view_scroll.saturating_add(1),
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.view_scroll = self.view_scroll.saturating_sub(1)
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.view_scroll = self.view_scroll.saturating_add(1)
+            }
             KeyCode::PageUp => self.view_scroll = self.view_scroll.saturating_sub(10),
             KeyCode::PageDown | KeyCode::Char(' ') => {
                 self.view_scroll = self.view_scroll.saturating_add(10)

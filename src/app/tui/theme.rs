@@ -80,8 +80,16 @@ impl ColorMode {
     fn cell(self, fg: Color, bg: Color, modifier: Modifier) -> (Color, Color, Modifier) {
         match self {
             ColorMode::Full => (
-                if fg == Color::DarkGray { LABEL_GREY } else { fg },
-                if bg == Color::DarkGray { LABEL_GREY } else { bg },
+                if fg == Color::DarkGray {
+                    LABEL_GREY
+                } else {
+                    fg
+                },
+                if bg == Color::DarkGray {
+                    LABEL_GREY
+                } else {
+                    bg
+                },
                 modifier,
             ),
             ColorMode::Basic => {
@@ -179,8 +187,14 @@ mod tests {
             ColorMode::detect(None, Some("xterm"), Some("truecolor")),
             ColorMode::Full
         );
-        assert_eq!(ColorMode::detect(None, Some("xterm"), None), ColorMode::Basic);
-        assert_eq!(ColorMode::detect(None, Some("linux"), None), ColorMode::Basic);
+        assert_eq!(
+            ColorMode::detect(None, Some("xterm"), None),
+            ColorMode::Basic
+        );
+        assert_eq!(
+            ColorMode::detect(None, Some("linux"), None),
+            ColorMode::Basic
+        );
         assert_eq!(ColorMode::detect(None, None, None), ColorMode::Basic);
     }
 
@@ -193,7 +207,9 @@ mod tests {
             2,
             0,
             "c",
-            Style::new().fg(Color::White).add_modifier(Modifier::REVERSED),
+            Style::new()
+                .fg(Color::White)
+                .add_modifier(Modifier::REVERSED),
         );
         ColorMode::None.finish(&mut buf);
         assert!(

@@ -263,25 +263,29 @@ fn status_line(app: &App, width: u16) -> Paragraph<'static> {
         spans.push(Span::styled(text, Style::new().fg(Color::Red)));
     }
     let used = |spans: &[Span]| spans.iter().map(|s| s.width()).sum::<usize>();
-    let counts_text = if used(&spans) + 6 + mode.chars().count() + long_counts.chars().count()
-        <= width
-    {
-        long_counts
-    } else {
-        counts_text(&counts, true)
-    };
+    let counts_text =
+        if used(&spans) + 6 + mode.chars().count() + long_counts.chars().count() <= width {
+            long_counts
+        } else {
+            counts_text(&counts, true)
+        };
     spans.extend([
         sep.clone(),
         Span::raw(mode),
         sep.clone(),
         Span::raw(counts_text),
     ]);
-    let with_help = used(&spans) + help.len() <= width;
+    let mut with_help = used(&spans) + help.len() <= width;
     if let Some(e) = app
         .last_event
         .as_ref()
         .filter(|_| app.config_error.is_none())
     {
+        let text_len = clock(e.at).len() + 1 + e.text.chars().count();
+        // The last event whole rather than the help badge (`?` works without it).
+        if with_help && used(&spans) + 3 + text_len + help.len() + 1 > width {
+            with_help = false;
+        }
         let room = width
             .saturating_sub(used(&spans) + 3)
             .saturating_sub(if with_help { help.len() + 1 } else { 0 });
@@ -320,7 +324,10 @@ const HELP: &[(&str, &str)] = &[
     ("← →  h l", "move along the furi (cursor, stick figure)"),
     ("a  A  w", "next / previous angles; worst first"),
     ("v  z", "detail pane: angles, tempo, figure; full screen"),
-    ("/  Esc", "filter the sessions (story, student, take, status)"),
+    (
+        "/  Esc",
+        "filter the sessions (story, student, take, status)",
+    ),
     ("s  e", "sort by newest, score, name; errors first"),
     ("d", "details: options, sources, warnings, gaps, quality"),
     ("H", "history: this student's takes"),

@@ -15,7 +15,6 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
 
 const KEY_WIDTH: usize = 12;
 
@@ -28,7 +27,10 @@ fn heading(text: impl Into<String>) -> Line<'static> {
 
 fn item(key: &str, value: impl Into<String>) -> Line<'static> {
     Line::from(vec![
-        Span::styled(format!("  {key:<KEY_WIDTH$}"), Style::new().fg(Color::DarkGray)),
+        Span::styled(
+            format!("  {key:<KEY_WIDTH$}"),
+            Style::new().fg(Color::DarkGray),
+        ),
         Span::raw(value.into()),
     ])
 }
@@ -55,7 +57,10 @@ fn seconds(s: f64) -> String {
 /// The options in effect for new analyses, and where they come from.
 fn options_lines(app: &App, report: Option<&Report>, width: usize, out: &mut Vec<Line<'static>>) {
     let o: &Options = app.sessions.options();
-    out.push(heading(format!("Options in effect ({})", app.options_source())));
+    out.push(heading(format!(
+        "Options in effect ({})",
+        app.options_source()
+    )));
     let criterion = match report {
         Some(r) if r.method.criterion != o.criterion.name() => format!(
             "{} (this report was made with {}: r analyses it again)",
@@ -140,7 +145,10 @@ fn session_lines(app: &App, s: &Session, width: usize, out: &mut Vec<Line<'stati
         "marker set",
         with_source(&r.session.marker_set, &r.session.marker_set_source),
     ));
-    out.push(item("up axis", with_source(&r.session.up, &r.session.up_source)));
+    out.push(item(
+        "up axis",
+        with_source(&r.session.up, &r.session.up_source),
+    ));
     out.push(item(
         "result",
         format!(
@@ -246,12 +254,19 @@ fn quality_lines(r: &Report, width: usize, out: &mut Vec<Line<'static>>) {
                             format!(" · most: marker {m}, {}", parts.join(", "))
                         })
                         .unwrap_or_default();
-                    format!("filled {} · missing {}{worst}", pct(q.filled), pct(q.missing))
+                    format!(
+                        "filled {} · missing {}{worst}",
+                        pct(q.filled),
+                        pct(q.missing)
+                    )
                 }
             }
         };
         let lead = name_width + 4;
-        for (i, line) in wrap(&text, width.saturating_sub(lead)).into_iter().enumerate() {
+        for (i, line) in wrap(&text, width.saturating_sub(lead))
+            .into_iter()
+            .enumerate()
+        {
             let name = if i == 0 { f.name.as_str() } else { "" };
             out.push(Line::raw(format!("  {name:<name_width$}  {line}")));
         }
@@ -291,17 +306,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = pane_block(" Details · d or Esc closes · j k scroll ", true)
         .title(Line::from(name).right_aligned());
     let lines = lines(app, area.width.saturating_sub(2) as usize);
-    let inner_height = area.height.saturating_sub(2);
-    let scroll = app
-        .view_scroll
-        .min((lines.len() as u16).saturating_sub(inner_height));
-    frame.render_widget(
-        Paragraph::new(lines)
-            .block(block)
-            .wrap(Wrap { trim: false })
-            .scroll((scroll, 0)),
-        area,
-    );
+    super::render_view(frame, area, block, lines, app.view_scroll);
 }
 
 #[cfg(test)]

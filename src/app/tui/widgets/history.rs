@@ -9,13 +9,12 @@ use crate::app::sessions::Session;
 use crate::app::tui::listing::take_of;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
-use crate::figures::takes::best_instance;
+use crate::figures::takes::{best_instance, tempo_summary};
 use crate::report::{FuriResult, Report};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
 
 /// One take of the student: its label and report.
 struct Take<'a> {
@@ -74,7 +73,12 @@ const MIN_SPAN: f64 = 10.0;
 /// Values as a one-row sparkline on their own scale, at least [`MIN_SPAN`] tall
 /// around their middle (`·` for none).
 pub fn sparkline(values: &[Option<f64>]) -> String {
-    let known: Vec<f64> = values.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+    let known: Vec<f64> = values
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
     let lo = known.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = known.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mid = (lo + hi) / 2.0;
@@ -87,11 +91,6 @@ pub fn sparkline(values: &[Option<f64>]) -> String {
             Some(v) => BARS[(((v - lo) / (hi - lo)) * 7.0).round().clamp(0.0, 7.0) as usize],
         })
         .collect()
-}
-
-fn mean_tempo(f: &FuriResult) -> Option<f64> {
-    let v: Vec<f64> = f.tempo_pct.iter().copied().filter(|v| v.is_finite()).collect();
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
 /// `first→last` of the values there are.
@@ -116,7 +115,8 @@ fn furi_names(takes: &[Take]) -> Vec<String> {
     names
 }
 
-pub fn lines(app: &App) -> Vec<Line<'static>> {
+/// Every line of the view, `width` columns wide.
+pub fn lines(app: &App, width: usize) -> Vec<Line<'static>> {
     let bold = Style::new().add_modifier(Modifier::BOLD | Modifier::UNDERLINED);
     let dim = Style::new().fg(Color::DarkGray);
     let Some((student, story, takes)) = takes(app) else {
@@ -138,7 +138,12 @@ pub fn lines(app: &App) -> Vec<Line<'static>> {
         out.push(Line::styled("None of their takes is analysed yet.", dim));
         return out;
     }
-    let label_width = takes.iter().map(|t| t.label.chars().count()).max().unwrap_or(4).max(4);
+    let label_width = takes
+        .iter()
+        .map(|t| t.label.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(4);
     out.push(Line::styled(
         format!("  {:<label_width$}  score  found  Σ Δs      file", "take"),
         dim,
@@ -173,46 +178,79 @@ pub fn lines(app: &App) -> Vec<Line<'static>> {
         bold,
     ));
     let names = furi_names(&takes);
-    let name_width = names.iter().map(|n| n.chars().count()).max().unwrap_or(4).min(18);
+    let name_width = names
+        .iter()
+        .map(|n| n.chars().count())
+        .max()
+        .unwrap_or(4)
+        .min(18);
     for name in names {
-        let found: Vec<Option<&FuriResult>> =
-            takes.iter().map(|t| best_instance(t.report, &name)).collect();
+        let found: Vec<Option<&FuriResult>> = takes
+            .iter()
+            .map(|t| best_instance(t.report, &name))
+            .collect();
         let score: Vec<Option<f64>> = found.iter().map(|f| f.map(|f| f.score)).collect();
-        let diff: Vec<Option<f64>> = found.iter().map(|f| f.map(|f| f.duration_diff_pct)).collect();
-        let tempo: Vec<Option<f64>> = found.iter().map(|f| f.and_then(mean_tempo)).collect();
-        out.push(Line::from(vec![
-            Span::styled(
-                format!("  {:<name_width$}", cut_middle(&name, name_width)),
-                Style::new().add_modifier(Modifier::BOLD),
+        let diff: Vec<Option<f64>> = found
+            .iter()
+            .map(|f| f.map(|f| f.duration_diff_pct))
+            .collect();
+        let tempo: Vec<Option<f64>> = found
+            .iter()
+            .map(|f| f.and_then(tempo_summary).map(|(mean, _, _)| mean))
+            .collect();
+        let measures = [
+            (
+                "score",
+                sparkline(&score),
+                Color::Cyan,
+                ends(&score, |v| format!("{v:.0}")),
             ),
-            Span::styled("  score ", dim),
-            Span::styled(sparkline(&score), Style::new().fg(Color::Cyan)),
-            Span::raw(format!(" {:<11}", ends(&score, |v| format!("{v:.0}")))),
-            Span::styled(" Δdur ", dim),
-            Span::styled(sparkline(&diff), Style::new().fg(Color::Yellow)),
-            Span::raw(format!(" {:<11}", ends(&diff, |v| format!("{}%", signed(v, 0))))),
-            Span::styled(" tempo ", dim),
-            Span::styled(sparkline(&tempo), Style::new().fg(Color::Magenta)),
-            Span::raw(format!(" {}", ends(&tempo, |v| format!("{}%", signed(v, 0))))),
-        ]));
+            (
+                "Δdur",
+                sparkline(&diff),
+                Color::Yellow,
+                ends(&diff, |v| format!("{}%", signed(v, 0))),
+            ),
+            (
+                "tempo",
+                sparkline(&tempo),
+                Color::Magenta,
+                ends(&tempo, |v| format!("{}%", signed(v, 0))),
+            ),
+        ];
+        let spans = |(what, line, colour, ends): &(&str, String, Color, String)| {
+            vec![
+                Span::styled(format!("  {what:<5} "), dim),
+                Span::styled(line.clone(), Style::new().fg(*colour)),
+                Span::raw(format!(" {ends:<11}")),
+            ]
+        };
+        let name = Span::styled(
+            format!("  {:<name_width$}", cut_middle(&name, name_width)),
+            Style::new().add_modifier(Modifier::BOLD),
+        );
+        let one_line: Vec<Span> = std::iter::once(name.clone())
+            .chain(measures.iter().flat_map(spans))
+            .collect();
+        if Line::from(one_line.clone()).width() <= width {
+            out.push(Line::from(one_line));
+        } else {
+            // Too many takes for one line: a line per measure under the furi's name.
+            out.push(Line::from(name));
+            for m in &measures {
+                let mut line = vec![Span::raw("  ")];
+                line.extend(spans(m));
+                out.push(Line::from(line));
+            }
+        }
     }
     out
 }
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = pane_block(" History · H or Esc closes · j k scroll ", true);
-    let lines = lines(app);
-    let inner_height = area.height.saturating_sub(2);
-    let scroll = app
-        .view_scroll
-        .min((lines.len() as u16).saturating_sub(inner_height));
-    frame.render_widget(
-        Paragraph::new(lines)
-            .block(block)
-            .wrap(Wrap { trim: false })
-            .scroll((scroll, 0)),
-        area,
-    );
+    let lines = lines(app, area.width.saturating_sub(2) as usize);
+    super::render_view(frame, area, block, lines, app.view_scroll);
 }
 
 #[cfg(test)]
@@ -221,7 +259,10 @@ mod tests {
 
     #[test]
     fn sparklines_scale_to_their_values_and_mark_the_absent() {
-        assert_eq!(sparkline(&[Some(0.0), Some(70.0), None, Some(35.0)]), "▁█·▅");
+        assert_eq!(
+            sparkline(&[Some(0.0), Some(70.0), None, Some(35.0)]),
+            "▁█·▅"
+        );
         assert_eq!(sparkline(&[Some(5.0), Some(5.0)]), "▅▅");
         // Within the least span: small steps.
         assert_eq!(sparkline(&[Some(73.0), Some(74.0), Some(74.0)]), "▄▅▅");

@@ -131,6 +131,25 @@ pub fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// A whole-screen view: its lines in a frame, scrolled by `scroll` rows at most as
+/// far as the last line.
+pub fn render_view(
+    frame: &mut ratatui::Frame,
+    area: ratatui::layout::Rect,
+    block: ratatui::widgets::Block<'static>,
+    lines: Vec<ratatui::text::Line<'static>>,
+    scroll: u16,
+) {
+    let inner_height = area.height.saturating_sub(2);
+    let scroll = scroll.min((lines.len() as u16).saturating_sub(inner_height));
+    frame.render_widget(
+        ratatui::widgets::Paragraph::new(lines)
+            .block(block)
+            .scroll((scroll, 0)),
+        area,
+    );
+}
+
 /// The colour of a furi: by its place in the story, so that a furi danced twice
 /// has one colour.
 pub fn furi_colour(report: &crate::report::Report, name: &str) -> Color {
@@ -140,13 +159,10 @@ pub fn furi_colour(report: &crate::report::Report, name: &str) -> Color {
             names.push(&r.name);
         }
     }
-    let index = names.iter().position(|n| *n == name).unwrap_or_else(|| {
-        report
-            .furi
-            .iter()
-            .position(|f| f.name == name)
-            .unwrap_or(0)
-    });
+    let index = names
+        .iter()
+        .position(|n| *n == name)
+        .unwrap_or_else(|| report.furi.iter().position(|f| f.name == name).unwrap_or(0));
     PALETTE[index % PALETTE.len()]
 }
 

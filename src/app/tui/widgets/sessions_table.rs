@@ -258,7 +258,10 @@ mod tests {
         assert_eq!(w.length, None);
         assert!(w.name < 27 && w.name >= 8);
         assert_eq!(w.name + w.story + SCORE + w.status + 4, 50);
-        assert_eq!(fitted_name("take3.csv", Some("day2"), 16), "take3.csv · day2");
+        assert_eq!(
+            fitted_name("take3.csv", Some("day2"), 16),
+            "take3.csv · day2"
+        );
         assert_eq!(fitted_name("take3.csv", Some("day2"), 12), "take3.csv");
         assert_eq!(fitted_name("student1-take3.csv", None, 12), "stude…e3.csv");
     }
