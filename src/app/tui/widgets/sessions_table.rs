@@ -124,30 +124,43 @@ fn widths(inner: usize, longest_name: usize, longest_story: usize, status_min: u
     }
 }
 
-fn title(app: &App, shown: usize) -> Line<'static> {
+/// The count, then the filter, the sort and errors first as far as they fit beside
+/// the pane's name in `width` columns (the filter cut in the middle if it must be).
+fn title(app: &App, shown: usize, width: usize) -> Line<'static> {
     let total = app.sessions.len();
-    let mut parts = vec![if shown == total {
-        format!("{total}")
+    let room = width.saturating_sub(" Sessions ".len() + 3);
+    let mut title = if shown == total {
+        format!(" {total}")
     } else {
-        format!("{shown} of {total}")
-    }];
-    if app.filter_editing {
-        parts.push(format!("/{}▏", app.filter));
-    } else if !app.filter.is_empty() {
-        parts.push(format!("/{}", app.filter));
+        format!(" {shown} of {total}")
+    };
+    if app.filter_editing || !app.filter.is_empty() {
+        let cursor = if app.filter_editing { "▏" } else { "" };
+        let left = room.saturating_sub(title.chars().count() + 5);
+        title.push_str(&format!(
+            " · /{}{cursor}",
+            cut_middle(&app.filter, left.max(4))
+        ));
     }
+    let mut extras = Vec::new();
     if app.sort != crate::app::tui::listing::SortKey::Time {
-        parts.push(format!("by {}", app.sort.name()));
+        extras.push(format!(" · by {}", app.sort.name()));
     }
     if app.errors_first {
-        parts.push("errors first".into());
+        extras.push(" · errors first".to_string());
     }
-    Line::from(format!(" {} ", parts.join(" · "))).right_aligned()
+    for part in extras {
+        if title.chars().count() + part.chars().count() < room {
+            title.push_str(&part);
+        }
+    }
+    title.push(' ');
+    Line::from(title).right_aligned()
 }
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect, block: Block<'static>) {
     let sessions = app.rows();
-    let title_block = block.title(title(app, sessions.len()));
+    let title_block = block.title(title(app, sessions.len(), area.width as usize));
     if sessions.is_empty() {
         let text = if app.sessions.is_empty() {
             vec![
