@@ -56,6 +56,8 @@ pub enum Command {
     BenchWorkload(workload::WorkloadArgs),
     /// Write the synthetic sample capture folder (deterministic).
     MakeSamples(samples::MakeSamplesArgs),
+    /// Write the evaluation corpus: synthetic and real-motion capture folders with ground truth (deterministic).
+    MakeCorpus(samples::MakeCorpusArgs),
 }
 
 /// Options shared by every command that analyses a recording.
@@ -185,6 +187,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Compare(args)) => compare::run(&args),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::MakeSamples(args)) => samples::run(&args),
+        Some(Command::MakeCorpus(args)) => samples::run_corpus(&args),
         Some(Command::BenchWorkload(args)) => workload::run(&args),
     }
 }

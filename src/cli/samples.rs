@@ -27,3 +27,48 @@ pub fn run(args: &MakeSamplesArgs) -> anyhow::Result<ExitCode> {
     );
     Ok(ExitCode::SUCCESS)
 }
+
+#[derive(Debug, Args)]
+pub struct MakeCorpusArgs {
+    /// Folder to write into: OUT/dev and OUT/test, each a capture folder with its
+    /// ground_truth.json (created if needed; only the files the generator makes are
+    /// overwritten).
+    pub out: PathBuf,
+    /// Write only this split.
+    #[arg(long, value_parser = ["dev", "test"])]
+    pub split: Option<String>,
+    /// A smaller corpus (what `cargo test` measures).
+    #[arg(long)]
+    pub small: bool,
+    /// The folder of the real takes the real-motion cases are cut from.
+    #[arg(long, value_name = "DIR")]
+    pub real: Option<PathBuf>,
+}
+
+pub fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
+    use furi::synth::corpus::{Size, Split, write_corpus};
+    let real = args.real.clone().unwrap_or_else(|| {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
+    });
+    let size = if args.small { Size::SMALL } else { Size::FULL };
+    for split in [Split::Dev, Split::Test] {
+        if args.split.as_deref().is_some_and(|s| s != split.name()) {
+            continue;
+        }
+        let dir = args.out.join(split.name());
+        let written = write_corpus(&dir, split, size, &real)
+            .map_err(|e| anyhow::anyhow!("{}: cannot write the corpus: {e}", dir.display()))?;
+        let bytes: u64 = written
+            .iter()
+            .filter_map(|p| std::fs::metadata(p).ok())
+            .map(|m| m.len())
+            .sum();
+        println!(
+            "wrote {} files ({:.1} MB) to {}",
+            written.len(),
+            bytes as f64 / 1e6,
+            dir.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

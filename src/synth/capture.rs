@@ -64,19 +64,38 @@ pub fn capture(
     noise: &mut Rng,
     occlusions: &[Occlusion],
 ) -> Result<Recording, AnalysisError> {
+    let markers_at = |t: f64| markers(&dancer.body, &dancer.placement, &timeline.sample(t));
+    capture_motion(
+        &markers_at,
+        dancer.style.noise_mm,
+        rate,
+        frames,
+        noise,
+        occlusions,
+    )
+}
+
+/// Samples any motion (marker positions at a time, seconds) at `rate` for `frames`
+/// frames, with Gaussian marker noise of `noise_mm` per coordinate and the occlusions.
+pub fn capture_motion(
+    markers_at: &dyn Fn(f64) -> [glam::DVec3; MARKERS],
+    noise_mm: f64,
+    rate: Hz,
+    frames: usize,
+    noise: &mut Rng,
+    occlusions: &[Occlusion],
+) -> Result<Recording, AnalysisError> {
     if !rate.is_usable() {
         return Err(AnalysisError::Invalid(format!(
             "frame rate {} is not a positive number",
             rate.0
         )));
     }
-    let sd = dancer.style.noise_mm;
     let mut positions = Vec::with_capacity(frames * MARKERS);
     for f in 0..frames {
-        let pose = timeline.sample(f as f64 / rate.0);
-        for p in markers(&dancer.body, &dancer.placement, &pose) {
+        for p in markers_at(f as f64 / rate.0) {
             let jitter =
-                glam::DVec3::new(noise.gaussian(), noise.gaussian(), noise.gaussian()) * sd;
+                glam::DVec3::new(noise.gaussian(), noise.gaussian(), noise.gaussian()) * noise_mm;
             positions.push((p + jitter).as_vec3());
         }
     }

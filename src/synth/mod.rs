@@ -19,6 +19,7 @@
 pub mod body;
 pub mod capture;
 pub mod choreography;
+pub mod corpus;
 pub mod dancer;
 pub mod kinematics;
 pub mod pose;

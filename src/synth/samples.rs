@@ -161,6 +161,7 @@ pub fn write_samples(dir: &Path) -> io::Result<Vec<PathBuf>> {
                 student: student.name.clone(),
                 take: plan.take,
                 furi,
+                kind: None,
             };
             Ok((truth, csv_bytes(&recording)?))
         })
@@ -172,7 +173,7 @@ pub fn write_samples(dir: &Path) -> io::Result<Vec<PathBuf>> {
     }
 
     let truth = GroundTruth {
-        rate_hz: SAMPLE_RATE.0,
+        rate_hz: Some(SAMPLE_RATE.0),
         generator: "furi make-samples".into(),
         sessions: session_truth,
         teacher: teacher_truth,

@@ -18,7 +18,7 @@ pub struct Placing {
 
 impl Placing {
     /// A furi-frame pose moved and turned to stand here.
-    fn place(&self, mut pose: Pose) -> Pose {
+    pub(crate) fn place(&self, mut pose: Pose) -> Pose {
         let local = DVec3::new(pose[Dof::RootX], 0.0, pose[Dof::RootZ]);
         let stage = glam::DMat3::from_rotation_y(self.yaw.to_radians()) * local;
         pose[Dof::RootX] = self.x + stage.x;
@@ -28,7 +28,7 @@ impl Placing {
     }
 
     /// Where a stage pose stands.
-    fn of(pose: &Pose) -> Placing {
+    pub(crate) fn of(pose: &Pose) -> Placing {
         Placing {
             x: pose[Dof::RootX],
             z: pose[Dof::RootZ],

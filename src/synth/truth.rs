@@ -50,6 +50,10 @@ pub struct SessionTruth {
     /// The furi danced, in the order danced; a left-out furi is absent, a repeated
     /// one appears twice.
     pub furi: Vec<TruthSpan>,
+    /// What kind of motion the session is made of ("synthetic", "real"), where a
+    /// corpus mixes them; `furi eval` sums each kind apart.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
 }
 
 /// One teacher file of the samples.
@@ -65,7 +69,9 @@ pub struct TeacherTruth {
 /// The whole `ground_truth.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GroundTruth {
-    pub rate_hz: f64,
+    /// The rate of every file, where they share one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_hz: Option<f64>,
     pub generator: String,
     pub sessions: Vec<SessionTruth>,
     pub teacher: Vec<TeacherTruth>,
