@@ -39,13 +39,7 @@ fn story(options: &Options) -> Story {
             let file = PathBuf::from(format!("{name}.csv"));
             let prepared = prepare_recording(&file, rec, options).expect("reference prepares");
             let span = FrameSpan::new(Frame(60), Frame(frames));
-            Reference {
-                name,
-                file,
-                span,
-                trimmed_by: TrimSource::StoryToml,
-                prepared,
-            }
+            Reference::on_frames(name, file, span, TrimSource::StoryToml, prepared)
         })
         .collect();
     Story {

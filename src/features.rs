@@ -10,7 +10,7 @@
 use crate::angles::{direction, triangle_normal};
 use crate::body_frame::{BodyMotion, BodyPos};
 use crate::marker_set::Role;
-use crate::units::{Frame, Hz};
+use crate::units::Hz;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -87,6 +87,11 @@ impl FeatureSet {
         self.parts.len() * 3 + if self.motion { 3 } else { 0 }
     }
 
+    /// How many body parts (unit directions) the set follows.
+    pub fn parts(&self) -> usize {
+        self.parts.len()
+    }
+
     pub fn describe(&self) -> String {
         let names: Vec<&str> = self.parts.iter().map(|&i| PARTS[i].0).collect();
         format!(
@@ -107,8 +112,9 @@ pub struct Features {
     pub rate: Hz,
     pub dims: usize,
     pub data: Vec<f32>,
-    /// Frames whose features were interpolated over missing markers.
-    pub interpolated: usize,
+    /// Per frame, the dimensions (bit d for dimension d < 64) interpolated over missing
+    /// markers: what the data does not show. Empty when nothing was.
+    pub filled: Vec<u64>,
 }
 
 impl Features {
@@ -118,6 +124,25 @@ impl Features {
 
     pub fn row(&self, i: usize) -> &[f32] {
         &self.data[i * self.dims..(i + 1) * self.dims]
+    }
+
+    /// The dimensions of frame `i` that were interpolated (bit d for dimension d).
+    pub fn filled_at(&self, i: usize) -> u64 {
+        self.filled.get(i).copied().unwrap_or(0)
+    }
+
+    /// How many frames have an interpolated dimension.
+    pub fn interpolated(&self) -> usize {
+        self.filled.iter().filter(|&&m| m != 0).count()
+    }
+
+    /// The masks of every frame, or none if nothing was filled.
+    fn masks_from(&self, each: impl Iterator<Item = u64>) -> Vec<u64> {
+        if self.filled.is_empty() {
+            Vec::new()
+        } else {
+            each.collect()
+        }
     }
 
     pub fn series(&self) -> crate::matching::Series<'_> {
@@ -132,7 +157,7 @@ impl Features {
             rate: self.rate,
             dims: self.dims,
             data: self.data[start * self.dims..end * self.dims].to_vec(),
-            interpolated: 0,
+            filled: self.masks_from((start..end).map(|i| self.filled_at(i))),
         }
     }
 
@@ -156,7 +181,41 @@ impl Features {
             rate: Hz(self.rate.0 / factor as f64),
             dims: self.dims,
             data,
-            interpolated: self.interpolated,
+            filled: self.masks_from(
+                (0..coarse).map(|c| (0..factor).fold(0, |m, k| m | self.filled_at(c * factor + k))),
+            ),
+        }
+    }
+
+    /// The features at fractional frames `positions` (linear interpolation; a position
+    /// outside the frames takes the nearest one), at `rate`.
+    pub fn sampled_at(&self, rate: Hz, positions: impl Iterator<Item = f64>) -> Features {
+        let n = self.frames();
+        let mut data = Vec::new();
+        let mut filled = Vec::new();
+        if n == 0 {
+            return Features {
+                rate,
+                dims: self.dims,
+                data,
+                filled,
+            };
+        }
+        for x in positions {
+            let x = x.clamp(0.0, (n - 1) as f64);
+            let i = (x.floor() as usize).min(n.saturating_sub(2));
+            let j = (i + 1).min(n - 1);
+            let w = (x - i as f64).clamp(0.0, 1.0) as f32;
+            let (a, b) = (self.row(i), self.row(j));
+            data.extend(a.iter().zip(b).map(|(p, q)| p + (q - p) * w));
+            filled.push(self.filled_at(i) | self.filled_at(j));
+        }
+        let any = filled.iter().any(|&m| m != 0);
+        Features {
+            rate,
+            dims: self.dims,
+            data,
+            filled: if any { filled } else { Vec::new() },
         }
     }
 
@@ -168,26 +227,26 @@ impl Features {
         let n = self.frames();
         let duration = (n - 1) as f64 / self.rate.0;
         let out_frames = (duration * rate.0).floor() as usize + 1;
-        let mut data = Vec::with_capacity(out_frames * self.dims);
-        for f in 0..out_frames {
-            let t = f as f64 / rate.0 * self.rate.0;
-            let i = (t.floor() as usize).min(n - 2);
-            let w = (t - i as f64).clamp(0.0, 1.0) as f32;
-            let (a, b) = (self.row(i), self.row(i + 1));
-            data.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * w));
-        }
-        Features {
-            rate,
-            dims: self.dims,
-            data,
-            interpolated: self.interpolated,
-        }
+        let positions = (0..out_frames).map(|f| f as f64 / rate.0 * self.rate.0);
+        self.sampled_at(rate, positions)
     }
 }
 
 /// Computes the features of a body motion.
 pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
-    let frames = body.frame_count();
+    compute_range(body, set, 0..body.frame_count())
+}
+
+/// Computes the features of the frames in `range` from those frames alone: the rates
+/// at its edges are one-sided, so that nothing outside the range (a held pose before a
+/// teacher's furi, the other side of a splice) leaks into them.
+pub fn compute_range(
+    body: &BodyMotion,
+    set: &FeatureSet,
+    range: std::ops::Range<usize>,
+) -> Features {
+    let range = range.start.min(body.frame_count())..range.end.min(body.frame_count());
+    let frames = range.len();
     let dims = set.dims();
     // Row-major from the start: a column-major copy as well would double the peak.
     let mut data = vec![f32::NAN; frames * dims];
@@ -196,12 +255,12 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
             rate: body.rate,
             dims,
             data,
-            interpolated: 0,
+            filled: Vec::new(),
         };
     }
     // Frames are independent: on every core.
     data.par_chunks_exact_mut(dims)
-        .zip(&body.posture)
+        .zip(&body.posture[range.clone()])
         .for_each(|(row, posture)| {
             for (p, &part) in set.parts.iter().enumerate() {
                 let v = PARTS[part].1.measure(posture).unwrap_or(Vec3::NAN);
@@ -209,7 +268,7 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
             }
         });
     if set.motion {
-        let [yaw, vx, vz] = body_motion_rates(body);
+        let [yaw, vx, vz] = body_motion_rates(body, range);
         let base = set.parts.len() * 3;
         for (f, row) in data.chunks_exact_mut(dims).enumerate() {
             row[base] = yaw[f] * YAW_RATE_WEIGHT;
@@ -217,7 +276,7 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
             row[base + 2] = vz[f] * TRAVEL_WEIGHT;
         }
     }
-    let mut interpolated = vec![false; frames];
+    let mut filled = vec![0u64; frames];
     // One pass finds the columns with a gap; only those are walked (a strided walk
     // per column is a pass over the whole table each).
     let mut has_gap = vec![false; dims];
@@ -227,19 +286,123 @@ pub fn compute(body: &BodyMotion, set: &FeatureSet) -> Features {
         }
     }
     for d in (0..dims).filter(|&d| has_gap[d]) {
-        fill_missing(&mut data, dims, d, &mut interpolated);
+        fill_missing(&mut data, dims, d, &mut filled);
     }
+    let any = filled.iter().any(|&m| m != 0);
     Features {
         rate: body.rate,
         dims,
         data,
-        interpolated: interpolated.iter().filter(|&&b| b).count(),
+        filled: if any { filled } else { Vec::new() },
     }
 }
 
+/// How fast each part turns (rad/s: the speed of its unit direction), with the body's
+/// turning rate and travel velocity as they are, from features of `set`: a profile of
+/// the movement that a posture offset does not change and a smaller or bigger
+/// movement only scales. Each is the least-squares slope over
+/// [`SPEED_HALF_WINDOW_S`] either side, one-sided at the ends; a part whose samples
+/// there were interpolated is marked filled.
+pub fn speeds(features: &Features, set: &FeatureSet) -> Features {
+    let n = features.frames();
+    let parts = set.parts.len();
+    let dims = features.dims;
+    let extra = dims - parts * 3;
+    let out_dims = parts + extra;
+    let k = ((SPEED_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
+    let mut data = Vec::with_capacity(n * out_dims);
+    let mut filled = Vec::new();
+    let mut slope = vec![0.0f64; parts * 3];
+    for i in 0..n {
+        let (a, b) = (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
+        // The least-squares slope over the window: far less noisy than the difference
+        // of its two ends.
+        let centre = (a + b) as f64 / 2.0;
+        let mut norm = 0.0f64;
+        slope.iter_mut().for_each(|v| *v = 0.0);
+        for f in a..=b {
+            let w = f as f64 - centre;
+            norm += w * w;
+            for (v, x) in slope.iter_mut().zip(&features.row(f)[..parts * 3]) {
+                *v += w * f64::from(*x);
+            }
+        }
+        let scale = if norm > 0.0 {
+            features.rate.0 / norm
+        } else {
+            0.0
+        };
+        for p in 0..parts {
+            let d: f64 = (0..3).map(|c| (slope[p * 3 + c] * scale).powi(2)).sum();
+            data.push(d.sqrt() as f32);
+        }
+        data.extend_from_slice(&features.row(i)[parts * 3..]);
+        if !features.filled.is_empty() {
+            // A part's speed is unknown if any of its samples in the window was filled.
+            let window = (a..=b).fold(0u64, |m, f| m | features.filled_at(f));
+            let mut mask = 0u64;
+            for p in 0..parts {
+                if window & (0b111 << (p * 3)) != 0 {
+                    mask |= 1 << p;
+                }
+            }
+            for e in 0..extra {
+                if features.filled_at(i) & (1 << (parts * 3 + e)) != 0 {
+                    mask |= 1 << (parts + e);
+                }
+            }
+            filled.push(mask);
+        }
+    }
+    Features {
+        rate: features.rate,
+        dims: out_dims,
+        data,
+        filled,
+    }
+}
+
+/// The mean of the first `frames` rows (the standing pose, at the start of every
+/// recording).
+pub fn mean_of_first(features: &Features, frames: usize) -> Vec<f32> {
+    let n = frames.min(features.frames()).max(1).min(features.frames());
+    let mut mean = vec![0.0f32; features.dims];
+    for i in 0..n {
+        for (m, v) in mean.iter_mut().zip(features.row(i)) {
+            *m += v / n as f32;
+        }
+    }
+    mean
+}
+
+/// How much the pose dimensions of the first `frames` rows jitter from one frame to
+/// the next (the root mean square step over the square root of 2): the marker noise
+/// of a still pose, without its slow sway.
+pub fn pose_noise(features: &Features, set: &FeatureSet, frames: usize) -> f64 {
+    let n = frames.min(features.frames());
+    if n < 2 {
+        return 0.0;
+    }
+    let dims = set.parts.len() * 3;
+    let sum: f64 = (1..n)
+        .map(|i| {
+            features.row(i)[..dims]
+                .iter()
+                .zip(&features.row(i - 1)[..dims])
+                .map(|(v, w)| f64::from(v - w).powi(2))
+                .sum::<f64>()
+        })
+        .sum();
+    (sum / (n - 1) as f64 / 2.0).sqrt()
+}
+
+/// The speeds of [`speeds`] are slopes fitted over this much time either side.
+const SPEED_HALF_WINDOW_S: f64 = 0.08;
+
 /// Linear interpolation over NaN runs of column `d` of row-major `data` (`dims` wide),
 /// holding the nearest value at the ends; a column with no value at all becomes zeros.
-fn fill_missing(data: &mut [f32], dims: usize, d: usize, marked: &mut [bool]) {
+fn fill_missing(data: &mut [f32], dims: usize, d: usize, marked: &mut [u64]) {
+    let bit = if d < 64 { 1u64 << d } else { 0 };
     let rows = data.len() / dims;
     let at = |i: usize| i * dims + d;
     let known: Vec<usize> = (0..rows).filter(|&i| data[at(i)].is_finite()).collect();
@@ -252,25 +415,27 @@ fn fill_missing(data: &mut [f32], dims: usize, d: usize, marked: &mut [bool]) {
     for i in (0..first).chain(last + 1..rows) {
         let nearest = if i < first { first } else { last };
         data[at(i)] = data[at(nearest)];
-        marked[i] = true;
+        marked[i] |= bit;
     }
     for pair in known.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         for i in a + 1..b {
             let w = (i - a) as f32 / (b - a) as f32;
             data[at(i)] = data[at(a)] + (data[at(b)] - data[at(a)]) * w;
-            marked[i] = true;
+            marked[i] |= bit;
         }
     }
 }
 
 /// The body's turning rate (rad/s) and travel velocity in its own frame (body heights
-/// per second, left and forward), from the per-frame transforms.
-fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
-    let n = body.frame_count();
+/// per second, left and forward), from the per-frame transforms, for the frames of
+/// `range` and from those frames only.
+fn body_motion_rates(body: &BodyMotion, range: std::ops::Range<usize>) -> [Vec<f32>; 3] {
+    let n = range.len();
     let height = body_height_mm(body).max(1.0);
-    let heading: Vec<Option<f32>> = body
-        .transforms()
+    let transforms: Vec<_> = body.transforms().skip(range.start).take(n).collect();
+    let heading: Vec<Option<f32>> = transforms
+        .iter()
         .map(|t| {
             t.map(|t| {
                 // Row 2 of the rotation is the body's front in device coordinates.
@@ -279,8 +444,8 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
             })
         })
         .collect();
-    let origin: Vec<Option<Vec3>> = body
-        .transforms()
+    let origin: Vec<Option<Vec3>> = transforms
+        .iter()
         .map(|t| t.map(|t| Vec3::from(t.0.inverse().translation)))
         .collect();
     let k = ((DERIVATIVE_HALF_WINDOW_S * body.rate.0).round() as usize).max(1);
@@ -288,7 +453,7 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
     let mut vx = vec![f32::NAN; n];
     let mut vz = vec![f32::NAN; n];
     for i in 0..n {
-        let (a, b) = (i.saturating_sub(k), (i + k).min(n - 1));
+        let (a, b) = (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
         if b <= a {
             continue;
         }
@@ -298,7 +463,7 @@ fn body_motion_rates(body: &BodyMotion) -> [Vec<f32>; 3] {
                 - std::f32::consts::PI;
             yaw[i] = dh / dt;
         }
-        if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], body.transform(Frame(i))) {
+        if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], transforms[i]) {
             let v = Vec3::from(t.0.matrix3 * glam::Vec3A::from((o1 - o0) / dt)) / height;
             vx[i] = v.x;
             vz[i] = v.z;
@@ -403,12 +568,12 @@ mod tests {
         // Column 1 of two; column 0 is left alone.
         let column = [f32::NAN, 1.0, f32::NAN, f32::NAN, 4.0, f32::NAN];
         let mut data: Vec<f32> = column.iter().flat_map(|&v| [7.0, v]).collect();
-        let mut marked = vec![false; 6];
+        let mut marked = vec![0u64; 6];
         fill_missing(&mut data, 2, 1, &mut marked);
         let filled: Vec<f32> = data.iter().skip(1).step_by(2).copied().collect();
         assert_eq!(filled, vec![1.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
         assert!(data.iter().step_by(2).all(|&v| v == 7.0));
-        assert_eq!(marked, vec![true, false, true, true, false, true]);
+        assert_eq!(marked, vec![2, 0, 2, 2, 0, 2]);
         let mut empty = vec![f32::NAN; 3];
         fill_missing(&mut empty, 1, 0, &mut marked);
         assert_eq!(empty, vec![0.0; 3]);
@@ -420,7 +585,7 @@ mod tests {
             rate: Hz(120.0),
             dims: 1,
             data: (0..9).map(|i| i as f32).collect(),
-            interpolated: 0,
+            filled: Vec::new(),
         };
         let d = f.decimated(4);
         assert_eq!(d.rate, Hz(30.0));
@@ -433,7 +598,7 @@ mod tests {
             rate: Hz(60.0),
             dims: 1,
             data: (0..61).map(|i| i as f32).collect(),
-            interpolated: 0,
+            filled: Vec::new(),
         };
         let r = f.resampled(Hz(120.0));
         assert_eq!(r.frames(), 121);

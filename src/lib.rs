@@ -20,6 +20,7 @@ pub mod gaps;
 pub mod grade;
 pub mod marker_set;
 pub mod matching;
+pub mod onset;
 pub mod page;
 pub mod readers;
 pub mod recording;

@@ -15,6 +15,7 @@
 use crate::analysis::{Options, PreparedRecording, prepare};
 use crate::error::Error;
 use crate::features::{self, FeatureSet};
+use crate::onset;
 use crate::units::{Frame, FrameSpan, Hz, Seconds};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -44,23 +45,48 @@ pub struct Reference {
     pub file: PathBuf,
     /// The furi inside the teacher's file: first frame and one past the last.
     pub span: FrameSpan,
+    /// The furi's first and last instant, seconds from the file's first frame: between
+    /// frames where story.toml says so.
+    pub exact: (Seconds, Seconds),
     pub trimmed_by: TrimSource,
     pub prepared: PreparedRecording,
 }
 
 impl Reference {
+    /// A reference whose furi is the whole frames of `span`.
+    pub fn on_frames(
+        name: String,
+        file: PathBuf,
+        span: FrameSpan,
+        trimmed_by: TrimSource,
+        prepared: PreparedRecording,
+    ) -> Reference {
+        let rate = prepared.body.rate;
+        let exact = (
+            rate.time_of(span.start),
+            rate.time_of(Frame(span.end.0.saturating_sub(1))),
+        );
+        Reference {
+            name,
+            file,
+            span,
+            exact,
+            trimmed_by,
+            prepared,
+        }
+    }
+
     pub fn rate(&self) -> Hz {
         self.prepared.body.rate
     }
 
     pub fn start(&self) -> Seconds {
-        self.rate().time_of(self.span.start)
+        self.exact.0
     }
 
-    /// Time of the furi's last frame.
+    /// The furi's last instant.
     pub fn end(&self) -> Seconds {
-        self.rate()
-            .time_of(Frame(self.span.end.0.saturating_sub(1)))
+        self.exact.1
     }
 
     pub fn duration(&self) -> Seconds {
@@ -187,20 +213,23 @@ pub fn load_story_within(
         .map(|file| {
             let prepared = prepare(&file, options)?;
             let name = file_stem(&file);
-            let (span, trimmed_by) = match spans.get(&name) {
+            let (span, exact, trimmed_by) = match spans.get(&name) {
                 Some(span) => (
                     toml_span(&toml_path, &name, span, &prepared)?,
+                    (Seconds(span.start_s), Seconds(span.end_s)),
                     TrimSource::StoryToml,
                 ),
-                None => (
-                    motion_span(&prepared, options).map_err(|m| Error::config(&file, m))?,
-                    TrimSource::Motion,
-                ),
+                None => {
+                    let (span, exact) =
+                        motion_span(&prepared, options).map_err(|m| Error::config(&file, m))?;
+                    (span, exact, TrimSource::Motion)
+                }
             };
             Ok(Reference {
                 name,
                 file,
                 span,
+                exact,
                 trimmed_by,
                 prepared,
             })
@@ -275,16 +304,25 @@ const MOTION_THRESHOLD: f32 = 0.10;
 /// Motion must last this long to count, so that a twitch in the hold does not.
 const MOTION_MIN_S: f64 = 0.2;
 
-/// The motion rule: the furi starts at the first frame after the standing pose from
-/// which the activity (feature speed, see [`features::activity`]) stays above 10 % of
-/// the file's peak for at least 0.2 s, and ends at the last frame from which, going
-/// backwards from the end of the file, the same holds.
-pub fn motion_span(prepared: &PreparedRecording, options: &Options) -> Result<FrameSpan, String> {
+/// The motion rule: the furi is the movement after the standing pose. The activity
+/// (feature speed, see [`features::activity`]) finds it: it is moving from the first
+/// frame after the standing pose from which the activity stays above 10 % of the
+/// file's peak for at least 0.2 s, to the last frame from which, going backwards from
+/// the end of the file, the same holds. The activity is a difference of windows
+/// 0.1 s either side, so those frames come early (late) by as much as the window, or
+/// late (early) where a movement starts (ends) gently: the boundaries are then placed
+/// where the parts' speed leaves (reaches) its noise floor ([`onset`]), within 0.5 s
+/// of them. Returns the frames and the exact times.
+pub fn motion_span(
+    prepared: &PreparedRecording,
+    options: &Options,
+) -> Result<(FrameSpan, (Seconds, Seconds)), String> {
     let body = &prepared.body;
+    let rate = body.rate;
     let set = FeatureSet::common(body, body);
     let feats = features::compute(body, &set);
     let activity = features::activity(&feats);
-    let standing = body.rate.frames_in(options.standing).0.min(activity.len());
+    let standing = rate.frames_in(options.standing).0.min(activity.len());
     let moving = &activity[standing..];
     let mut sorted: Vec<f32> = moving.to_vec();
     sorted.sort_by(f32::total_cmp);
@@ -292,19 +330,82 @@ pub fn motion_span(prepared: &PreparedRecording, options: &Options) -> Result<Fr
         return Err("the teacher file is no longer than its standing pose".into());
     };
     let threshold = peak * MOTION_THRESHOLD;
-    let run = body.rate.frames_in(Seconds(MOTION_MIN_S)).0.max(1);
+    let run = rate.frames_in(Seconds(MOTION_MIN_S)).0.max(1);
     let sustained =
         |i: usize| i + run <= moving.len() && moving[i..i + run].iter().all(|&a| a > threshold);
     let sustained_back =
         |i: usize| i + 1 >= run && moving[i + 1 - run..=i].iter().all(|&a| a > threshold);
     let first = (0..moving.len()).find(|&i| sustained(i));
     let last = (0..moving.len()).rev().find(|&i| sustained_back(i));
-    match (first, last) {
-        (Some(a), Some(b)) if b > a && peak > 0.0 => {
-            Ok(FrameSpan::new(Frame(standing + a), Frame(standing + b + 1)))
+    let (a, b) = match (first, last) {
+        (Some(a), Some(b)) if b > a && peak > 0.0 => (standing + a, standing + b),
+        _ => {
+            return Err(
+                "no motion found after the standing pose (give the furi's span in story.toml)"
+                    .into(),
+            );
         }
-        _ => Err(
-            "no motion found after the standing pose (give the furi's span in story.toml)".into(),
-        ),
+    };
+    let (start, end) = rest_boundaries(&feats, &set, standing, (a, b), rate);
+    let span = FrameSpan::new(
+        Frame(start.floor() as usize),
+        Frame(((end.ceil() as usize) + 1).min(body.frame_count())),
+    );
+    Ok((span, (Seconds(start / rate.0), Seconds(end / rate.0))))
+}
+
+/// How far from the activity's frames the movement's own boundaries may lie.
+const REST_SEARCH_S: f64 = 0.5;
+/// The lowest level the speed must rise through: this many times its noise,
+const REST_LEVEL_NOISE: f64 = 4.0;
+/// and at least this share of the file's fast movement.
+const REST_LEVEL_SHARE: f64 = 0.03;
+
+/// Where the movement between the activity's frames `(a, b)` leaves rest and comes
+/// back to it (fractional frames); each stays at the activity's frame where the
+/// speed does not say.
+fn rest_boundaries(
+    feats: &features::Features,
+    set: &FeatureSet,
+    standing: usize,
+    (a, b): (usize, usize),
+    rate: Hz,
+) -> (f64, f64) {
+    let speeds = features::speeds(feats, set);
+    let parts = set.parts();
+    let summed: Vec<f64> = (0..speeds.frames())
+        .map(|i| speeds.row(i)[..parts].iter().map(|v| f64::from(*v)).sum())
+        .collect();
+    let still = &summed[..standing.clamp(1, summed.len())];
+    let mean = still.iter().sum::<f64>() / still.len() as f64;
+    let noise = (still.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / still.len() as f64).sqrt();
+    let above: Vec<f64> = summed.iter().map(|v| (v - mean).max(0.0)).collect();
+    let mut sorted = above[standing.min(above.len())..].to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let fast = sorted.get(sorted.len() * 95 / 100).copied().unwrap_or(0.0);
+    let level = (REST_LEVEL_NOISE * noise).max(REST_LEVEL_SHARE * fast);
+    let reach = (REST_SEARCH_S * rate.0).round() as usize;
+    let n = above.len();
+    let near = |t: f64, at: usize| (t - at as f64).abs() <= reach as f64;
+    let start = onset::leaves_rest(
+        &above,
+        a.saturating_sub(reach).max(standing),
+        (a + reach).min(n),
+        level,
+    )
+    .filter(|&t| near(t, a))
+    .unwrap_or(a as f64);
+    let end = onset::comes_to_rest(
+        &above,
+        b.saturating_sub(reach),
+        (b + reach + 1).min(n),
+        level,
+    )
+    .filter(|&t| near(t, b))
+    .unwrap_or(b as f64);
+    if end > start {
+        (start, end)
+    } else {
+        (a as f64, b as f64)
     }
 }

@@ -399,10 +399,9 @@ fn upper_body_nexus_trial_names_the_missing_labels_in_one_short_line() {
     // `info` still describes the file, and says that no preset fits.
     let info = info_json(&["info", "--json", path]);
     assert_eq!(info["marker_set"], Value::Null);
-    assert!(
-        ok_stdout(&["info", path])
-            .contains("marker set  none: no preset (paper32, plug-in-gait, cmu41) fits the labels")
-    );
+    assert!(ok_stdout(&["info", path]).contains(
+        "marker set  none: no preset (paper32, plug-in-gait, cmu41, xsens-mvn) fits the labels"
+    ));
 }
 
 #[test]

@@ -21,13 +21,14 @@
 use super::{MarkerSet, MarkerSource, Role, find_label};
 
 /// The names `--markers` and `furi.toml` accept.
-pub const NAMES: &[&str] = &["paper32", "plug-in-gait", "cmu41"];
+pub const NAMES: &[&str] = &["paper32", "plug-in-gait", "cmu41", "xsens-mvn"];
 
 pub fn by_name(name: &str) -> Result<MarkerSet, String> {
     match name.trim().to_ascii_lowercase().as_str() {
         "paper32" => Ok(MarkerSet::paper32()),
         "plug-in-gait" => Ok(plug_in_gait()),
         "cmu41" => Ok(cmu41()),
+        "xsens-mvn" => Ok(xsens_mvn()),
         _ => Err(format!(
             "unknown marker-set preset '{name}' (presets: {})",
             NAMES.join(", ")
@@ -119,6 +120,65 @@ pub fn cmu41() -> MarkerSet {
         (Role::WaistRight, label("RFWT")),
     ]);
     MarkerSet::new("cmu41", roles)
+}
+
+/// The anatomical points of an Xsens MVN C3D export (`pSacrum`, `pLeftASI`, ...): the
+/// inertial suit's model writes landmarks, not markers, so every role has one.
+///
+/// The head triangle is left ear, right ear, top of head: its normal points to the
+/// back of the head (the suit gives no landmark in front of the ears), and it tilts
+/// and turns with the head as the paper's does. The chest point is the midpoint of
+/// C7 and the jugular notch (IJ), as the Vicon presets take C7 and CLAV; the sternum
+/// role is the xiphoid process (PX). Elbows, wrists, knees and ankles are the
+/// midpoints of their lateral and medial landmarks: the joint centres.
+pub fn xsens_mvn() -> MarkerSet {
+    MarkerSet::new(
+        "xsens-mvn",
+        [
+            (Role::HeadLeft, label("pLeftAuricularis")),
+            (Role::HeadRight, label("pRightAuricularis")),
+            (Role::HeadTop, label("pTopOfHead")),
+            (Role::Chest, mean(&["pC7SpinalProcess", "pIJ"])),
+            (Role::ShoulderRef, label("pPX")),
+            (Role::LShoulder, label("pLeftAcromion")),
+            (
+                Role::LElbow,
+                mean(&["pLeftArmLatEpicondyle", "pLeftArmMedEpicondyle"]),
+            ),
+            (
+                Role::LHand,
+                mean(&["pLeftUlnarStyloid", "pLeftRadialStyloid"]),
+            ),
+            (Role::RShoulder, label("pRightAcromion")),
+            (
+                Role::RElbow,
+                mean(&["pRightArmLatEpicondyle", "pRightArmMedEpicondyle"]),
+            ),
+            (
+                Role::RHand,
+                mean(&["pRightUlnarStyloid", "pRightRadialStyloid"]),
+            ),
+            (Role::WaistBack, label("pSacrum")),
+            (Role::WaistLeft, label("pLeftASI")),
+            (Role::WaistRight, label("pRightASI")),
+            (
+                Role::LKnee,
+                mean(&["pLeftKneeLatEpicondyle", "pLeftKneeMedEpicondyle"]),
+            ),
+            (
+                Role::LFoot,
+                mean(&["pLeftLatMalleolus", "pLeftMedMalleolus"]),
+            ),
+            (
+                Role::RKnee,
+                mean(&["pRightKneeLatEpicondyle", "pRightKneeMedEpicondyle"]),
+            ),
+            (
+                Role::RFoot,
+                mean(&["pRightLatMalleolus", "pRightMedMalleolus"]),
+            ),
+        ],
+    )
 }
 
 /// Groups of labels on one rigid segment, for rigid-body gap filling: the pelvis of
