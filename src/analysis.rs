@@ -6,7 +6,9 @@ use crate::comparison;
 use crate::error::{AnalysisError, Error};
 use crate::features::{self, FeatureSet, Features};
 use crate::marker_set::{MarkerSet, presets};
-use crate::matching::{self, Reference as KernelReference, align, anchored, placement, refine};
+use crate::matching::{
+    self, Reference as KernelReference, align, anchored, confidence, edges, placement,
+};
 use crate::readers;
 use crate::recording::{Format, Recording, UpAxis};
 use crate::report::{self, FuriResult, GapNote, Report};
@@ -189,16 +191,17 @@ fn declared_up(recording: &Recording) -> Option<UpAxis> {
 struct Matched<'a> {
     reference: &'a Reference,
     candidates: placement::Candidates,
-    /// The reference's furi features at the session's rate.
+    /// The reference's furi features at the session's rate, at the matching rate.
     features: Features,
+    /// What the boundaries are placed by, at the session's full rate.
+    edges: edges::Teacher,
     /// Index into the session feature sets computed.
     session_features: usize,
-    lags: refine::TeacherLags,
 }
 
 /// The matcher runs at about this rate (a whole number of frames averaged into one):
 /// a furi's shape lives well below 15 Hz, and the boundaries are then placed at the
-/// full rate by [`refine`]. It makes matching 16 times cheaper at 120 Hz.
+/// full rate by [`edges`]. It makes matching 16 times cheaper at 120 Hz.
 const MATCH_RATE_HZ: f64 = 30.0;
 
 /// How many frames make one matching frame at this rate.
@@ -211,9 +214,26 @@ struct SessionFeatures {
     set: FeatureSet,
     /// At the matching rate.
     features: Features,
-    activity: Vec<f32>,
-    /// The activity of the standing pose.
-    floor: f32,
+    /// At the full rate, for the boundaries.
+    full: Features,
+    /// How fast each part moves, at the full rate ([`features::speeds`]).
+    speeds: Features,
+    /// The mean features of the standing pose.
+    standing: Vec<f32>,
+    /// How much the pose features jitter while standing: their noise.
+    standing_noise: f64,
+}
+
+impl SessionFeatures {
+    fn student(&self) -> edges::Student<'_> {
+        edges::Student {
+            features: &self.full,
+            speeds: &self.speeds,
+            parts: self.set.parts(),
+            standing: &self.standing,
+            standing_noise: self.standing_noise,
+        }
+    }
 }
 
 /// Analyses one session file against a story. `progress` receives the fraction done
@@ -306,10 +326,37 @@ pub fn analyze_prepared(
         }
         found.extend(instances.into_iter().map(|p| (m, p)));
     }
-    furi.par_extend(found.par_iter().map(|&(m, coarse)| {
-        let sf = &session_sets[m.session_features];
-        found_result(session, m, sf, coarse, factor, &rule, options)
-    }));
+    let (shown, evidence): (Vec<FuriResult>, Vec<confidence::Evidence>) = found
+        .par_iter()
+        .map(|&(m, coarse)| {
+            let sf = &session_sets[m.session_features];
+            found_result(session, m, sf, coarse, factor, options)
+        })
+        .unzip();
+    let judgements = confidence::of_story(&rule, &evidence);
+    // A span its own evidence does not hold as present is not shown: the furi is
+    // absent unless another instance of it is present.
+    for (k, (mut f, judgement)) in shown
+        .into_iter()
+        .zip(judgements.iter().copied())
+        .enumerate()
+    {
+        f.confidence = judgement.confidence;
+        if judgement.present {
+            furi.push(f);
+            continue;
+        }
+        let of_same = |j: usize| std::ptr::eq(found[j].0, found[k].0);
+        let another_present =
+            (0..found.len()).any(|j| j != k && of_same(j) && judgements[j].present);
+        let already_absent = furi.iter().any(|a| !a.present && a.name == f.name);
+        if !another_present && !already_absent {
+            furi.push(absent_result(
+                found[k].0.reference,
+                1.0 - judgement.confidence,
+            ));
+        }
+    }
     order_in_story(&mut furi, story);
     if !progress(1.0) {
         return Err(fail(AnalysisError::Cancelled));
@@ -323,8 +370,8 @@ pub fn analyze_prepared(
     Ok(report)
 }
 
-/// The session's features for one set of parts: at the matching rate, with the
-/// full-rate activity and its floor for the boundaries.
+/// The session's features for one set of parts: at the full rate and at the
+/// matching rate, with the speeds and the standing pose the boundaries need.
 fn session_features(
     session: &PreparedRecording,
     set: FeatureSet,
@@ -332,13 +379,17 @@ fn session_features(
     options: &Options,
 ) -> SessionFeatures {
     let full = features::compute(&session.body, &set);
-    let activity = features::activity(&full);
-    let floor = features::noise_floor(&activity, session.body.rate.frames_in(options.standing));
+    let standing_frames = session.body.rate.frames_in(options.standing).0;
+    let speeds = features::speeds(&full, &set);
+    let standing = features::mean_of_first(&full, standing_frames);
+    let standing_noise = features::pose_noise(&full, &set, standing_frames);
     SessionFeatures {
         set,
         features: full.decimated(factor),
-        activity,
-        floor,
+        full,
+        speeds,
+        standing,
+        standing_noise,
     }
 }
 
@@ -366,27 +417,13 @@ fn match_reference<'a>(
             )),
         )
     };
-    let teacher_features = features::compute(&reference.prepared.body, &sf.set);
-    let teacher_activity = features::activity(&teacher_features);
-    let teacher_floor = features::noise_floor(
-        &teacher_activity,
-        reference.rate().frames_in(options.standing),
-    );
-    let lags = refine::teacher_lags(
-        &teacher_activity,
-        reference.span,
-        reference.rate(),
-        teacher_floor,
-    );
     // Checked before resampling, which sizes its output from the two rates.
     let at_session_rate = reference.span.len().0 as f64 * rate.0 / reference.rate().0;
     if at_session_rate > 2.0 * n as f64 + 1.0 {
         return Err(too_short());
     }
-    let ref_features = teacher_features
-        .slice(reference.span.range())
-        .resampled(rate)
-        .decimated(factor);
+    let (full, edges) = teacher_features(reference, &sf.set, rate, options);
+    let ref_features = full.decimated(factor);
     if ref_features.frames() < 2 {
         return Err(Error::config(
             &reference.file,
@@ -416,23 +453,63 @@ fn match_reference<'a>(
             chance,
         },
         features: ref_features,
+        edges,
         session_features,
-        lags,
     };
     Ok((matched, warning))
 }
 
+/// The teacher's furi features at the session's `rate`, from its exact start to its
+/// exact end, computed from the furi's own frames only (the held pose around it, or
+/// the other side of a splice, is not the furi); and what its boundaries are placed by.
+fn teacher_features(
+    reference: &Reference,
+    set: &FeatureSet,
+    rate: Hz,
+    options: &Options,
+) -> (Features, edges::Teacher) {
+    let body = &reference.prepared.body;
+    let own = features::compute_range(body, set, reference.span.range());
+    let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
+    let standing_features = features::compute_range(body, set, 0..standing_frames);
+    let own_speeds = features::speeds(&own, set);
+    let teacher_rate = reference.rate().0;
+    let first = reference.start().0 * teacher_rate - reference.span.start.0 as f64;
+    let last = reference.end().0 * teacher_rate - reference.span.start.0 as f64;
+    let step = teacher_rate / rate.0;
+    let frames = ((last - first) / step + 1e-9).floor().max(0.0) as usize + 1;
+    let forwards = || (0..frames).map(|f| first + f as f64 * step);
+    let backwards = || (0..frames).map(|f| last - f as f64 * step);
+    let full = own.sampled_at(rate, forwards());
+    let parts = set.parts();
+    let start = edges::TeacherEdge::new(&full, &own_speeds.sampled_at(rate, forwards()), parts);
+    let end = edges::TeacherEdge::new(
+        &own.sampled_at(rate, backwards()),
+        &own_speeds.sampled_at(rate, backwards()),
+        parts,
+    );
+    let standing = features::mean_of_first(&standing_features, standing_frames);
+    (
+        full,
+        edges::Teacher {
+            start,
+            end,
+            standing,
+        },
+    )
+}
+
 /// One placed instance of a furi: its boundaries placed at the full rate, then its
-/// comparison with the teacher.
+/// comparison with the teacher, and the evidence its confidence is made of (on the
+/// span reported, see [`confidence`]).
 fn found_result(
     session: &PreparedRecording,
     m: &Matched,
     sf: &SessionFeatures,
     coarse: &placement::Placed,
     factor: usize,
-    rule: &placement::PresenceRule,
     options: &Options,
-) -> FuriResult {
+) -> (FuriResult, confidence::Evidence) {
     let n = session.body.frame_count();
     let tempo = (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
     // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
@@ -441,28 +518,38 @@ fn found_result(
         end: (coarse.end * factor + factor - 1).min(n - 1),
         ..*coarse
     };
-    let (start, end) = match options.criterion {
-        Criterion::Features => refine::snap(
-            &sf.activity,
-            sf.floor,
-            (p.start, p.end),
-            session.body.rate,
-            m.lags,
-            tempo,
-        ),
+    let (start, end, placings) = match options.criterion {
+        Criterion::Features => {
+            let (start, end) = edges::place(&sf.student(), &m.edges, (p.start, p.end), tempo);
+            (
+                start.frame,
+                end.frame,
+                [Some(start.placing), Some(end.placing)],
+            )
+        }
         Criterion::Anchored => {
             let (s, e) = anchored_boundaries(session, m.reference, p).unwrap_or((p.start, p.end));
-            (s as f64, e as f64)
+            (s as f64, e as f64, [None; 2])
         }
     };
-    present_result(
-        session,
-        m,
-        &sf.features,
-        (start, end),
-        p,
-        rule.confidence(p.score),
-    )
+    let mut result = present_result(session, m, &sf.features, (start, end), p);
+    let name = |placing: Option<edges::Placing>| placing.map_or("anchored", edges::Placing::name);
+    result.start_placed_by = name(placings[0]).to_string();
+    result.end_placed_by = name(placings[1]).to_string();
+    let chance = m.candidates.chance;
+    let evidence = confidence::Evidence {
+        score: if chance > 0.0 {
+            result.cost as f32 / chance
+        } else {
+            f32::INFINITY
+        },
+        tempo_ratio: result.duration_s / result.teacher_duration_s,
+        unseen_boundaries: placings
+            .iter()
+            .filter(|p| matches!(p, Some(edges::Placing::FirstPass)))
+            .count() as u8,
+    };
+    (result, evidence)
 }
 
 /// The paper's anchored criterion on candidate starts within half a second of the
@@ -480,7 +567,7 @@ fn anchored_boundaries(
         rate: teacher.rate,
         dims,
         data: series,
-        interpolated: 0,
+        filled: Vec::new(),
     }
     .resampled(rate);
     let scale = features::body_height_mm(teacher) / features::body_height_mm(&session.body);
@@ -541,6 +628,8 @@ fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
         tempo_pct: Vec::new(),
         traces: Vec::new(),
         aligned_frames: Vec::new(),
+        start_placed_by: String::new(),
+        end_placed_by: String::new(),
     }
 }
 
@@ -550,7 +639,6 @@ fn present_result(
     session_features: &Features,
     (start_f, end_f): (f64, f64),
     p: &placement::Placed,
-    confidence: f64,
 ) -> FuriResult {
     let rate = session.body.rate;
     let reference = m.reference;
@@ -598,7 +686,8 @@ fn present_result(
     FuriResult {
         name: reference.name.clone(),
         present: true,
-        confidence,
+        // Set from the whole story's evidence (see `confidence::of_story`).
+        confidence: 0.0,
         start_s,
         end_s,
         duration_s,
@@ -620,6 +709,8 @@ fn present_result(
         tempo_pct,
         traces,
         aligned_frames,
+        start_placed_by: String::new(),
+        end_placed_by: String::new(),
     }
 }
 

@@ -98,6 +98,14 @@ pub struct FuriResult {
     pub traces: Vec<AngleTrace>,
     /// For each trace point, the aligned (session frame, teacher file frame).
     pub aligned_frames: Vec<[usize; 2]>,
+    /// How each boundary was placed: "pass" (where the student passes through the
+    /// furi's first or last pose), "movement" (by the teacher's movement profile),
+    /// "first pass" (the student was not seen there: where the first pass put it),
+    /// "anchored" (the paper's criterion); empty for an absent furi.
+    #[serde(default)]
+    pub start_placed_by: String,
+    #[serde(default)]
+    pub end_placed_by: String,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

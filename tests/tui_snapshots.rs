@@ -121,6 +121,8 @@ fn furi_result(i: usize, s: &FuriSpec, rate: f64) -> FuriResult {
         tempo_pct: tempo,
         traces,
         aligned_frames: aligned,
+        start_placed_by: "movement".into(),
+        end_placed_by: "movement".into(),
     }
 }
 

@@ -4,9 +4,12 @@
 
 pub mod align;
 pub mod anchored;
+pub mod boundary;
+pub mod confidence;
+pub mod edges;
 pub mod kernel;
+pub mod pass;
 pub mod placement;
-pub mod refine;
 pub mod simd;
 
 pub use kernel::{EndMatch, Reference, Series};

@@ -38,7 +38,7 @@ impl Default for PresenceRule {
     fn default() -> Self {
         PresenceRule {
             threshold: 0.45,
-            length_weight: 0.5,
+            length_weight: 0.0,
             softness: 0.15,
         }
     }

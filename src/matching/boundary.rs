@@ -1,0 +1,346 @@
+//! Places a found furi's boundaries at the full rate by the teacher's own movement.
+//!
+//! The first pass (the kernel at the matching rate, then the story's placement) finds
+//! each furi to within a few tenths of a second. Its ends are loose where they are
+//! least determined: a length-normalised cost gains from every cheap frame it takes
+//! in, so a match runs on into a held pose as far as the step pattern's slope lets it.
+//!
+//! Each boundary is placed again in two ways, and [`super::pass`] decides between them:
+//!
+//! - **by the movement profile** (here): how fast each body part moves, near the
+//!   boundary, as the teacher moves from hers; slid rigidly along the student's
+//!   profile near the first-pass boundary, at tempos around the furi's own. The fit
+//!   is the squared cosine between the two profiles, so a student who moves less far
+//!   or more slowly (whose speeds are all smaller) fits as well as one who moves as
+//!   the teacher does, and a posture offset does not change a speed at all: unlike
+//!   poses, speeds do not trade the size of a movement for its timing. The template
+//!   has the same frames at every offset, so no offset is favoured for taking in more
+//!   or fewer frames, and they must match in order at one tempo, so a held pose cannot
+//!   absorb slack as DTW's free warping lets it: where the student holds before the
+//!   furi, the teacher's onset has to meet the student's.
+//! - **by the boundary pose** ([`super::pass`]): where the student flows through the
+//!   furi's first (last) pose without stopping, the moment of passing it.
+//!
+//! Interpolated samples (over missing markers) are left out of the fit; a boundary
+//! whose surroundings were not seen stays where the first pass put it.
+
+use super::kernel::Series;
+
+/// Which end of the furi is placed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Edge {
+    Start,
+    End,
+}
+
+impl Edge {
+    /// +1 into the furi from a start, -1 from an end.
+    fn inwards(self) -> f64 {
+        match self {
+            Edge::Start => 1.0,
+            Edge::End => -1.0,
+        }
+    }
+}
+
+/// A feature series with its interpolated samples marked.
+#[derive(Clone, Copy, Debug)]
+pub struct Profile<'a> {
+    pub series: Series<'a>,
+    /// Per frame, the dimensions interpolated over missing markers (bit d); empty if
+    /// none were.
+    pub filled: &'a [u64],
+}
+
+impl Profile<'_> {
+    fn filled_at(&self, i: usize) -> u64 {
+        self.filled.get(i).copied().unwrap_or(0)
+    }
+}
+
+/// Where a boundary was placed by the movement profile, and how well it fits there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundaryFit {
+    /// The boundary, in session frames (fractional).
+    pub frame: f64,
+    /// The share of the profile the fit leaves unexplained (0 perfect, 1 none).
+    pub cost: f32,
+    /// Session frames per teacher frame in the template.
+    pub tempo: f64,
+}
+
+/// The search around one first-pass boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    /// The first-pass boundary, session frames.
+    pub guess: f64,
+    /// The furi's mean tempo: session frames per teacher frame.
+    pub tempo: f64,
+    /// How far from the guess the boundary may move, frames.
+    pub window: usize,
+}
+
+/// Tempos tried around the furi's mean: within a factor of this either way,
+const TEMPO_SPREAD: f64 = 1.3;
+/// in this many steps each way, then refined between the steps.
+const TEMPO_STEPS: i32 = 4;
+/// Golden-section steps that refine the tempo.
+const TEMPO_REFINE_STEPS: usize = 12;
+
+/// The student's feature row at a fractional frame, linearly interpolated, into
+/// `out`, and the dimensions filled in either neighbour; None outside the session.
+fn sample(student: &Profile<'_>, x: f64, out: &mut [f32]) -> Option<u64> {
+    let n = student.series.frames();
+    if n < 2 || !(0.0..=(n - 1) as f64).contains(&x) {
+        return None;
+    }
+    let i = (x.floor() as usize).min(n - 2);
+    let w = (x - i as f64) as f32;
+    let (a, b) = (student.series.row(i), student.series.row(i + 1));
+    for (o, (p, q)) in out.iter_mut().zip(a.iter().zip(b)) {
+        *o = p + (q - p) * w;
+    }
+    Some(student.filled_at(i) | student.filled_at(i + 1))
+}
+
+/// How badly the template fits with its boundary frame at session frame `at`, at
+/// `tempo` session frames per teacher frame: one minus the squared cosine between
+/// template and student over the samples both saw. The template's row 0 is the
+/// teacher's boundary, its later rows go into the furi. None if the template leaves
+/// the session or less than half of it was seen.
+fn template_cost(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    at: f64,
+    tempo: f64,
+) -> Option<f32> {
+    let dims = template.series.dims;
+    let mut row = vec![0.0f32; dims];
+    let (mut ss, mut tt, mut st) = (0.0f64, 0.0f64, 0.0f64);
+    let mut seen = 0usize;
+    let frames = template.series.frames();
+    for j in 0..frames {
+        let filled = sample(student, at + edge.inwards() * j as f64 * tempo, &mut row)?
+            | template.filled_at(j);
+        for (d, (s, t)) in row.iter().zip(template.series.row(j)).enumerate() {
+            if d < 64 && filled & (1 << d) != 0 {
+                continue;
+            }
+            let (s, t) = (f64::from(*s), f64::from(*t));
+            ss += s * s;
+            tt += t * t;
+            st += s * t;
+            seen += 1;
+        }
+    }
+    if seen * 2 < frames * dims {
+        return None;
+    }
+    if ss <= f64::EPSILON || tt <= f64::EPSILON {
+        return Some(1.0);
+    }
+    Some((1.0 - st.max(0.0).powi(2) / (ss * tt)) as f32)
+}
+
+/// The vertex of the parabola through (-1, a), (0, b), (1, c), within half a step.
+pub(crate) fn parabola_vertex(a: f64, b: f64, c: f64) -> f64 {
+    let curvature = a - 2.0 * b + c;
+    if curvature <= f64::EPSILON {
+        return 0.0;
+    }
+    (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+}
+
+/// The tempo in `[lo, hi]` where `cost` is lowest, by golden-section search.
+fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32) {
+    let phi = (5f64.sqrt() - 1.0) / 2.0;
+    let value = |t: f64| cost(t).unwrap_or(f32::INFINITY);
+    let (mut a, mut b) = (lo, hi);
+    let (mut x1, mut x2) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut f1, mut f2) = (value(x1), value(x2));
+    for _ in 0..TEMPO_REFINE_STEPS {
+        if f1 < f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - phi * (b - a);
+            f1 = value(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + phi * (b - a);
+            f2 = value(x2);
+        }
+    }
+    if f1 < f2 { (x1, f1) } else { (x2, f2) }
+}
+
+/// Places one boundary by the movement profile: the offset (within the window) and
+/// tempo whose template fits best. `template` is the teacher's profile from its
+/// boundary inwards (forwards from a start, backwards from an end), at the session's
+/// rate. None when the student is not seen where the first pass put the boundary
+/// (an occlusion hides it: the first place that can be seen is no better a guess),
+/// or no offset keeps the template inside the session.
+pub fn place(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    search: Search,
+) -> Option<BoundaryFit> {
+    if template.series.frames() < 2 || student.series.frames() < 2 || search.tempo <= 0.0 {
+        return None;
+    }
+    template_cost(student, template, edge, search.guess.max(0.0), search.tempo)?;
+    let centre = search.guess.round() as i64;
+    let window = search.window as i64;
+    let step = TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS));
+    let tempos: Vec<f64> = (-TEMPO_STEPS..=TEMPO_STEPS)
+        .map(|k| search.tempo * step.powi(k))
+        .collect();
+    let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
+    let mut best: Option<(i64, f64, f32)> = None;
+    for offset in (centre - window).max(0)..=centre + window {
+        for &tempo in &tempos {
+            if let Some(c) = cost(offset, tempo)
+                && best.is_none_or(|(_, _, b)| c < b)
+            {
+                best = Some((offset, tempo, c));
+            }
+        }
+    }
+    let (offset, grid_tempo, _) = best?;
+    let (tempo, fit) = best_tempo(&|t| cost(offset, t), grid_tempo / step, grid_tempo * step);
+    let inside = offset > centre - window && offset < centre + window;
+    let shift = match (cost(offset - 1, tempo), cost(offset + 1, tempo)) {
+        (Some(a), Some(c)) if inside => parabola_vertex(f64::from(a), f64::from(fit), f64::from(c)),
+        _ => 0.0,
+    };
+    Some(BoundaryFit {
+        frame: offset as f64 + shift,
+        cost: fit,
+        tempo,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A speed profile: still for `still` frames, then a bell of `bell` frames, then
+    /// a smaller bell, scaled by `size` and played `speed` times as fast.
+    fn profile(still: usize, bell: usize, size: f32, speed: f64) -> Vec<f32> {
+        let mut v = vec![0.0f32; still];
+        let length = ((2 * bell) as f64 / speed) as usize;
+        for i in 0..length {
+            let t = i as f64 * speed;
+            let u = (t / bell as f64).fract();
+            let height = if t < bell as f64 { 1.0 } else { 0.5 };
+            v.push(size * (height * 30.0 * u * u * (1.0 - u) * (1.0 - u)) as f32);
+        }
+        v
+    }
+
+    fn place_in(
+        student: &[f32],
+        template: &[f32],
+        edge: Edge,
+        search: Search,
+    ) -> Option<BoundaryFit> {
+        place(
+            &Profile {
+                series: Series::new(student, 1),
+                filled: &[],
+            },
+            &Profile {
+                series: Series::new(template, 1),
+                filled: &[],
+            },
+            edge,
+            search,
+        )
+    }
+
+    #[test]
+    fn the_teachers_onset_meets_the_students_after_a_hold_whatever_the_size() {
+        let teacher = profile(0, 40, 1.0, 1.0);
+        // The student holds 50 frames, then moves 30 % less far at 80 % speed.
+        let student = profile(50, 40, 0.7, 0.8);
+        let fit = place_in(
+            &student,
+            &teacher[..40],
+            Edge::Start,
+            Search {
+                guess: 35.0,
+                tempo: 1.25,
+                window: 30,
+            },
+        )
+        .unwrap();
+        assert!((fit.frame - 50.0).abs() < 0.5, "{fit:?}");
+        assert!((fit.tempo - 1.25).abs() < 0.05, "{fit:?}");
+        assert!(fit.cost < 1e-3, "{fit:?}");
+    }
+
+    #[test]
+    fn the_end_is_placed_by_the_last_frames() {
+        let teacher = profile(0, 40, 1.0, 1.0);
+        let mut student = profile(20, 40, 1.0, 1.0);
+        let end = student.len() as f64 - 1.0;
+        student.extend(vec![0.0; 40]);
+        let backwards: Vec<f32> = teacher.iter().rev().take(40).copied().collect();
+        let fit = place_in(
+            &student,
+            &backwards,
+            Edge::End,
+            Search {
+                guess: end + 15.0,
+                tempo: 1.0,
+                window: 25,
+            },
+        )
+        .unwrap();
+        assert!((fit.frame - end).abs() < 0.5, "{fit:?} {end}");
+    }
+
+    #[test]
+    fn a_boundary_hidden_by_an_occlusion_is_not_moved() {
+        let teacher = profile(0, 40, 1.0, 1.0);
+        let student = profile(50, 40, 1.0, 1.0);
+        // Everything from frame 45 to 120 was interpolated.
+        let filled: Vec<u64> = (0..student.len())
+            .map(|i| u64::from((45..120).contains(&i)))
+            .collect();
+        let search = Search {
+            guess: 50.0,
+            tempo: 1.0,
+            window: 40,
+        };
+        let fit = place(
+            &Profile {
+                series: Series::new(&student, 1),
+                filled: &filled,
+            },
+            &Profile {
+                series: Series::new(&teacher[..40], 1),
+                filled: &[],
+            },
+            Edge::Start,
+            search,
+        );
+        assert!(fit.is_none(), "{fit:?}");
+    }
+
+    #[test]
+    fn a_template_that_cannot_fit_gives_none() {
+        let teacher = profile(0, 40, 1.0, 1.0);
+        let student = vec![0.0f32; 10];
+        let search = Search {
+            guess: 5.0,
+            tempo: 1.0,
+            window: 3,
+        };
+        assert!(place_in(&student, &teacher[..40], Edge::Start, search).is_none());
+    }
+}

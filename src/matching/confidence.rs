@@ -1,0 +1,213 @@
+//! What a found furi's confidence is made of, on the span that is reported.
+//!
+//! The placement decides presence on the first pass's span; the boundaries then
+//! move. So the reported span is scored again with the kernel's own step pattern
+//! and normalisation (cost over the path weight, divided by the reference's chance
+//! level), and the presence curve of [`PresenceRule::confidence`] is read at that
+//! score. Three things the cost does not see lower it further, each by a factor
+//! that is 1 where nothing is wrong:
+//!
+//! - **tempo**: a span much longer or shorter than the teacher's, judged against the
+//!   student's own tempo over the story (a slow student's furi are all long); one
+//!   outside half to one and a half times that tempo cannot be a confident match;
+//! - **cost against the story's other furi**: a furi matched several times worse
+//!   than the rest of the take is more likely another movement that looks alike;
+//! - **boundaries the student was not seen at** (placed where the first pass put
+//!   them): they are a few tenths of a second off as often as not.
+
+use super::placement::PresenceRule;
+
+/// How far the tempo may stray from the story's before the confidence halves:
+/// ln(1.5), a span half as long again as the student's tempo gives.
+const TEMPO_BAND_LN: f64 = 0.405;
+/// How sharply the confidence falls beyond it (in ln units).
+const TEMPO_SOFTNESS_LN: f64 = 0.06;
+/// The score, as a multiple of the median of the story's furi, at which the
+/// confidence halves,
+const RELATIVE_COST_LIMIT: f64 = 3.0;
+/// and how sharply it falls beyond that.
+const RELATIVE_COST_SOFTNESS: f64 = 0.4;
+/// The factor for each boundary placed where the first pass put it.
+const UNSEEN_BOUNDARY: f64 = 0.85;
+
+/// The evidence about one found furi.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evidence {
+    /// The reported span's cost over the reference's chance level.
+    pub score: f32,
+    /// The span's duration over the teacher's.
+    pub tempo_ratio: f64,
+    /// How many of its two boundaries stayed where the first pass put them.
+    pub unseen_boundaries: u8,
+}
+
+/// What the evidence says of one found furi.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Judgement {
+    pub confidence: f64,
+    /// Whether it is present at all: its own span's cost, within the tempo band, is
+    /// more likely a match than not. (The cost against the story's and the unseen
+    /// boundaries lower the confidence only: they doubt the span, not the furi.)
+    pub present: bool,
+}
+
+/// The judgement of every found furi of one session, in the order given.
+pub fn of_story(rule: &PresenceRule, found: &[Evidence]) -> Vec<Judgement> {
+    let story_tempo = median(
+        found
+            .iter()
+            .map(|e| e.tempo_ratio.ln())
+            .filter(|v| v.is_finite()),
+    );
+    let story_score = median(
+        found
+            .iter()
+            .map(|e| f64::from(e.score))
+            .filter(|v| v.is_finite()),
+    );
+    found
+        .iter()
+        .map(|e| {
+            let presence = rule.confidence(e.score);
+            let tempo = story_tempo.map_or(1.0, |t| tempo_factor(e.tempo_ratio.ln() - t));
+            let cost = story_score.map_or(1.0, |s| cost_factor(f64::from(e.score), s));
+            let unseen = UNSEEN_BOUNDARY.powi(i32::from(e.unseen_boundaries));
+            Judgement {
+                confidence: presence * tempo * cost * unseen,
+                present: presence * tempo >= 0.5,
+            }
+        })
+        .collect()
+}
+
+/// 1 inside the tempo band, falling to 1/2 at its edge and on to 0.
+fn tempo_factor(ln_deviation: f64) -> f64 {
+    if !ln_deviation.is_finite() {
+        return 0.0;
+    }
+    falling(ln_deviation.abs(), TEMPO_BAND_LN, TEMPO_SOFTNESS_LN)
+}
+
+/// 1 for a score like the story's, 1/2 at [`RELATIVE_COST_LIMIT`] times it.
+fn cost_factor(score: f64, story: f64) -> f64 {
+    if story <= f64::EPSILON || !score.is_finite() {
+        return 1.0;
+    }
+    falling(score / story, RELATIVE_COST_LIMIT, RELATIVE_COST_SOFTNESS)
+}
+
+/// A logistic step down through 1/2 at `at`, of width `softness`.
+fn falling(x: f64, at: f64, softness: f64) -> f64 {
+    1.0 / (1.0 + ((x - at) / softness).exp())
+}
+
+fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn confidences(rule: &PresenceRule, found: &[Evidence]) -> Vec<f64> {
+        of_story(rule, found).iter().map(|j| j.confidence).collect()
+    }
+
+    #[test]
+    fn only_the_tempo_band_and_the_own_cost_make_a_furi_absent() {
+        let rule = PresenceRule::default();
+        let found = [
+            evidence(0.1, 1.2),
+            evidence(0.1, 1.2),
+            evidence(0.1, 0.6),
+            evidence(0.3, 1.2),
+        ];
+        let j = of_story(&rule, &found);
+        assert!(!j[2].present, "{j:?}");
+        // Three times the story's cost: doubted, still present.
+        assert!(j[3].present && j[3].confidence < 0.6, "{j:?}");
+        let mut far = evidence(0.9, 1.2);
+        far.unseen_boundaries = 2;
+        assert!(!of_story(&rule, &[far])[0].present);
+    }
+
+    fn evidence(score: f32, tempo_ratio: f64) -> Evidence {
+        Evidence {
+            score,
+            tempo_ratio,
+            unseen_boundaries: 0,
+        }
+    }
+
+    #[test]
+    fn a_story_danced_evenly_keeps_the_presence_confidence() {
+        let rule = PresenceRule::default();
+        let found = [
+            evidence(0.1, 1.3),
+            evidence(0.12, 1.25),
+            evidence(0.09, 1.35),
+        ];
+        let c = confidences(&rule, &found);
+        for (c, e) in c.iter().zip(&found) {
+            assert!((c - rule.confidence(e.score)).abs() < 0.02, "{c}");
+            assert!(*c > 0.9);
+        }
+    }
+
+    #[test]
+    fn a_furi_far_off_the_students_tempo_is_not_confident() {
+        let rule = PresenceRule::default();
+        // The student dances at 1.2; one furi came out at 0.6: a span cut short.
+        let found = [
+            evidence(0.1, 1.2),
+            evidence(0.1, 1.2),
+            evidence(0.1, 0.6),
+            evidence(0.1, 1.15),
+        ];
+        let c = confidences(&rule, &found);
+        assert!(c[2] < 0.5, "{c:?}");
+        assert!(c[0] > 0.9 && c[3] > 0.9, "{c:?}");
+    }
+
+    #[test]
+    fn a_furi_matched_far_worse_than_the_rest_is_not_confident() {
+        let rule = PresenceRule::default();
+        let found = [
+            evidence(0.05, 1.0),
+            evidence(0.06, 1.0),
+            evidence(0.3, 1.0),
+            evidence(0.05, 1.0),
+        ];
+        let c = confidences(&rule, &found);
+        assert!(c[2] < 0.5, "{c:?}");
+        assert!(c[1] > 0.9, "{c:?}");
+    }
+
+    #[test]
+    fn unseen_boundaries_lower_the_confidence_below_a_shown_certainty() {
+        let rule = PresenceRule::default();
+        let mut e = evidence(0.05, 1.0);
+        e.unseen_boundaries = 1;
+        let c = confidences(&rule, &[e, evidence(0.05, 1.0)]);
+        assert!(c[0] < 0.9 && c[0] > 0.5, "{c:?}");
+        assert!(c[1] > 0.9);
+    }
+
+    #[test]
+    fn a_lone_furi_is_judged_by_its_own_cost() {
+        let rule = PresenceRule::default();
+        let c = confidences(&rule, &[evidence(0.2, 0.7)]);
+        // Its own score is the story's median: the cost factor is 1/(1 + e^-5).
+        assert!((c[0] - rule.confidence(0.2)).abs() < 0.01, "{c:?}");
+    }
+}
