@@ -23,6 +23,8 @@ pub struct TruthSession {
     pub file: String,
     pub story: String,
     pub furi: Vec<TruthSpan>,
+    #[serde(default)]
+    pub kind: Option<String>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -48,6 +50,26 @@ pub struct InstanceResult {
     pub duration_error_s: Option<f64>,
     pub duration_error_pct: Option<f64>,
     pub iou: Option<f64>,
+    /// The confidence furi gave a found instance.
+    pub confidence: Option<f64>,
+}
+
+/// A boundary error within this is right, for the confidence calibration.
+pub const RIGHT_WITHIN_S: f64 = 0.25;
+
+/// The confidence bins of the calibration table: lower edges, the last bin closed.
+const CALIBRATION_EDGES: [f64; 6] = [0.0, 0.5, 0.7, 0.9, 0.95, 0.99];
+
+/// One bin of the confidence calibration: of the furi shown with a confidence in
+/// `[from, to)`, how many had both boundaries within [`RIGHT_WITHIN_S`] (a false
+/// one is wrong).
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibrationBin {
+    pub from: f64,
+    pub to: f64,
+    pub shown: usize,
+    pub right: usize,
+    pub mean_confidence: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -67,6 +89,7 @@ pub struct Overall {
     pub mean_signed_duration_error_pct: f64,
     pub mean_abs_duration_error_pct: f64,
     pub mean_iou: f64,
+    pub calibration: Vec<CalibrationBin>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -74,6 +97,8 @@ pub struct Evaluation {
     pub criterion: String,
     pub overall: Overall,
     pub per_furi: BTreeMap<String, Overall>,
+    /// Per kind of session (synthetic, real), where the ground truth says.
+    pub per_kind: BTreeMap<String, Overall>,
     pub instances: Vec<InstanceResult>,
     pub errors: Vec<String>,
 }
@@ -110,14 +135,30 @@ pub fn evaluate(dir: &Path, options: &Options) -> Result<Evaluation, Error> {
         .collect();
     let mut instances = Vec::new();
     let mut errors = Vec::new();
+    let mut kinds: BTreeMap<String, Vec<InstanceResult>> = BTreeMap::new();
+    let mut sessions_of_kind: BTreeMap<String, usize> = BTreeMap::new();
     for (i, result) in analysed {
         let session = &truth.sessions[i];
         match result {
-            Ok(report) => instances.extend(match_instances(session, &report)),
+            Ok(report) => {
+                let of_session = match_instances(session, &report);
+                if let Some(kind) = &session.kind {
+                    kinds
+                        .entry(kind.clone())
+                        .or_default()
+                        .extend(of_session.iter().cloned());
+                    *sessions_of_kind.entry(kind.clone()).or_default() += 1;
+                }
+                instances.extend(of_session);
+            }
             Err(e) => errors.push(e.to_string()),
         }
     }
     let overall = summarise(&instances, truth.sessions.len());
+    let per_kind = kinds
+        .iter()
+        .map(|(kind, of)| (kind.clone(), summarise(of, sessions_of_kind[kind])))
+        .collect();
     let mut names: Vec<String> = instances.iter().map(|i| i.name.clone()).collect();
     names.sort();
     names.dedup();
@@ -138,6 +179,7 @@ pub fn evaluate(dir: &Path, options: &Options) -> Result<Evaluation, Error> {
         criterion: options.criterion.name().to_string(),
         overall,
         per_furi,
+        per_kind,
         instances,
         errors,
     })
@@ -187,6 +229,7 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
             duration_error_s: None,
             duration_error_pct: None,
             iou: None,
+            confidence: None,
         };
         out.push(match truth_used[t] {
             None => base,
@@ -207,6 +250,7 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
                         0.0
                     }),
                     iou: Some(iou((truth.start_s, truth.end_s), (fu.start_s, fu.end_s))),
+                    confidence: Some(fu.confidence),
                     ..base
                 }
             }
@@ -227,10 +271,47 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
                 duration_error_s: None,
                 duration_error_pct: None,
                 iou: None,
+                confidence: Some(fu.confidence),
             });
         }
     }
     out
+}
+
+/// Whether a found instance is right: true, with both boundaries within
+/// [`RIGHT_WITHIN_S`].
+fn is_right(i: &InstanceResult) -> bool {
+    i.outcome == "hit"
+        && [i.start_error_s, i.end_error_s]
+            .iter()
+            .all(|e| e.is_some_and(|e| e.abs() <= RIGHT_WITHIN_S))
+}
+
+/// The calibration table of the found instances.
+fn calibration(instances: &[InstanceResult]) -> Vec<CalibrationBin> {
+    let shown: Vec<(&InstanceResult, f64)> = instances
+        .iter()
+        .filter_map(|i| i.confidence.map(|c| (i, c)))
+        .collect();
+    CALIBRATION_EDGES
+        .iter()
+        .enumerate()
+        .map(|(k, &from)| {
+            let to = CALIBRATION_EDGES.get(k + 1).copied().unwrap_or(1.0);
+            let last = k + 1 == CALIBRATION_EDGES.len();
+            let inside: Vec<&(&InstanceResult, f64)> = shown
+                .iter()
+                .filter(|(_, c)| *c >= from && (*c < to || (last && *c <= to)))
+                .collect();
+            CalibrationBin {
+                from,
+                to,
+                shown: inside.len(),
+                right: inside.iter().filter(|(i, _)| is_right(i)).count(),
+                mean_confidence: mean(&inside.iter().map(|(_, c)| *c).collect::<Vec<_>>()),
+            }
+        })
+        .collect()
 }
 
 fn mean(values: &[f64]) -> f64 {
@@ -293,5 +374,6 @@ fn summarise(instances: &[InstanceResult], sessions: usize) -> Overall {
         mean_signed_duration_error_pct: mean(&d_pct),
         mean_abs_duration_error_pct: mean(&d_pct.iter().map(|v| v.abs()).collect::<Vec<_>>()),
         mean_iou: mean(&ious),
+        calibration: calibration(instances),
     }
 }

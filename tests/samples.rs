@@ -187,7 +187,7 @@ fn mean_displacement(rec: &Recording, a: usize, b: usize) -> f32 {
 #[test]
 fn ground_truth_is_ordered_inside_each_file_and_matches_the_motion() {
     let truth = ground_truth();
-    assert_eq!(truth.rate_hz, 60.0);
+    assert_eq!(truth.rate_hz, Some(60.0));
     assert_eq!(truth.generator, "furi make-samples");
     assert_eq!(truth.sessions.len(), 14);
     let stories = synth::stories();

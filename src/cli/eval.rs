@@ -6,8 +6,13 @@ use std::process::ExitCode;
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// A capture folder with teacher/, sessions/ and ground_truth.json.
-    pub dir: PathBuf,
+    /// Capture folders with teacher/, sessions/ and ground_truth.json (a corpus's
+    /// dev and test splits, the samples): each is evaluated and summed apart.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Print only the summary rows and calibration tables, not every furi.
+    #[arg(long)]
+    pub summary: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -17,13 +22,35 @@ pub struct EvalArgs {
 
 pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options()?;
-    let evaluation = evaluate(&args.dir, &options)?;
-    if args.json {
-        super::print_stdout(serde_json::to_string_pretty(&evaluation)? + "\n")?;
-    } else {
-        super::print_stdout(table(&evaluation))?;
+    let mut evaluations = Vec::with_capacity(args.dirs.len());
+    for dir in &args.dirs {
+        evaluations.push((dir, evaluate(dir, &options)?));
     }
-    Ok(if evaluation.errors.is_empty() {
+    if args.json {
+        // One folder prints its evaluation; several, an object keyed by folder.
+        let text = match evaluations.as_slice() {
+            [(_, one)] => serde_json::to_string_pretty(one)?,
+            many => {
+                let keyed: std::collections::BTreeMap<String, &Evaluation> = many
+                    .iter()
+                    .map(|(dir, e)| (dir.display().to_string(), e))
+                    .collect();
+                serde_json::to_string_pretty(&keyed)?
+            }
+        };
+        super::print_stdout(text + "\n")?;
+    } else {
+        let mut out = String::new();
+        for (dir, e) in &evaluations {
+            if evaluations.len() > 1 {
+                out.push_str(&format!("== {}\n", dir.display()));
+            }
+            out.push_str(&table(e, args.summary));
+            out.push('\n');
+        }
+        super::print_stdout(out)?;
+    }
+    Ok(if evaluations.iter().all(|(_, e)| e.errors.is_empty()) {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -50,8 +77,40 @@ fn overall_row(name: &str, o: &Overall) -> String {
     )
 }
 
-fn table(e: &Evaluation) -> String {
+fn calibration_table(o: &Overall) -> String {
+    let mut out = format!(
+        "confidence    shown  right  share  mean_conf   (right: both boundaries within {} s)\n",
+        furi::evaluation::RIGHT_WITHIN_S
+    );
+    for bin in &o.calibration {
+        let share = if bin.shown > 0 {
+            format!("{:>5.3}", bin.right as f64 / bin.shown as f64)
+        } else {
+            format!("{:>5}", "-")
+        };
+        out.push_str(&format!(
+            "{:.2}-{:.2}  {:>7} {:>6}  {share}  {:>9.3}\n",
+            bin.from, bin.to, bin.shown, bin.right, bin.mean_confidence
+        ));
+    }
+    out
+}
+
+fn table(e: &Evaluation, summary: bool) -> String {
     let mut out = format!("criterion: {}\n\n", e.criterion);
+    if summary {
+        out.push_str(&summary_header());
+        for (kind, o) in &e.per_kind {
+            out.push_str(&overall_row(kind, o));
+        }
+        out.push_str(&overall_row("overall", &e.overall));
+        out.push('\n');
+        out.push_str(&calibration_table(&e.overall));
+        for err in &e.errors {
+            out.push_str(&format!("error: {err}\n"));
+        }
+        return out;
+    }
     out.push_str(&format!(
         "{:<40} {:<18} {:>6} {:>8} {:>8} {:>8} {:>8} {:>+8} {:>6}\n",
         "session", "furi", "result", "start_s", "end_s", "d_start", "d_end", "d_dur%", "iou"
@@ -74,8 +133,26 @@ fn table(e: &Evaluation) -> String {
             opt(i.iou, 6)
         ));
     }
-    out.push_str(&format!(
-        "\n{:<16} {:>4} {:>4} {:>4} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>5}\n",
+    out.push('\n');
+    out.push_str(&summary_header());
+    for (name, o) in &e.per_furi {
+        out.push_str(&overall_row(name, o));
+    }
+    for (kind, o) in &e.per_kind {
+        out.push_str(&overall_row(kind, o));
+    }
+    out.push_str(&overall_row("overall", &e.overall));
+    out.push('\n');
+    out.push_str(&calibration_table(&e.overall));
+    for err in &e.errors {
+        out.push_str(&format!("error: {err}\n"));
+    }
+    out
+}
+
+fn summary_header() -> String {
+    format!(
+        "{:<16} {:>4} {:>4} {:>4} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>5}\n",
         "furi",
         "true",
         "fnd",
@@ -90,13 +167,5 @@ fn table(e: &Evaluation) -> String {
         "|end|",
         "dur_%",
         "iou"
-    ));
-    for (name, o) in &e.per_furi {
-        out.push_str(&overall_row(name, o));
-    }
-    out.push_str(&overall_row("overall", &e.overall));
-    for err in &e.errors {
-        out.push_str(&format!("error: {err}\n"));
-    }
-    out
+    )
 }

@@ -1,0 +1,105 @@
+//! The evaluation corpus, small: both splits written from scratch (synthetic
+//! stories furi did not tune on, phrases cut from the real takes in
+//! `tests/data/real`), analysed, and held to what `furi eval` measures on the full
+//! corpus (README, "How well it finds the furi"). The bounds are the full corpus's
+//! figures with a margin for the smaller sample, not the targets where those
+//! are not met.
+
+use furi::analysis::Options;
+use furi::evaluation::{Evaluation, evaluate};
+use furi::synth::corpus::{Size, Split, write_corpus};
+use std::path::Path;
+
+fn evaluated(split: Split) -> Evaluation {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    write_corpus(dir.path(), split, Size::SMALL, &real).unwrap();
+    let evaluation = evaluate(dir.path(), &Options::default()).unwrap();
+    assert!(evaluation.errors.is_empty(), "{:?}", evaluation.errors);
+    evaluation
+}
+
+fn holds_up(e: &Evaluation) {
+    let o = &e.overall;
+    assert!(o.true_furi >= 30, "{} furi", o.true_furi);
+    assert_eq!(o.presence_recall, 1.0, "every furi danced is found");
+    assert_eq!(
+        o.presence_precision, 1.0,
+        "no furi is found that was not danced"
+    );
+    assert!(
+        o.median_abs_boundary_error_s <= 1.0 / 60.0,
+        "median {}",
+        o.median_abs_boundary_error_s
+    );
+    assert!(
+        o.max_abs_boundary_error_s <= 0.8,
+        "max {}",
+        o.max_abs_boundary_error_s
+    );
+    assert!(
+        o.mean_signed_duration_error_pct.abs() <= 1.0,
+        "duration {} %",
+        o.mean_signed_duration_error_pct
+    );
+    for kind in ["synthetic", "real"] {
+        assert!(e.per_kind.contains_key(kind), "no {kind} sessions");
+    }
+}
+
+/// Of the furi shown with confidence >= 0.9, at least 95 % have both boundaries
+/// within 0.25 s.
+fn confidence_keeps_its_promise(e: &Evaluation) {
+    let bins = &e.overall.calibration;
+    let (shown, right) = bins
+        .iter()
+        .filter(|b| b.from >= 0.9)
+        .fold((0, 0), |(s, r), b| (s + b.shown, r + b.right));
+    assert!(shown > 0);
+    assert!(
+        right as f64 >= 0.95 * shown as f64,
+        "{right} of {shown} right at >= 0.9"
+    );
+}
+
+#[test]
+fn the_dev_split_is_found_as_measured() {
+    let e = evaluated(Split::Dev);
+    holds_up(&e);
+    confidence_keeps_its_promise(&e);
+}
+
+#[test]
+fn the_test_split_is_found_as_measured() {
+    let e = evaluated(Split::Test);
+    holds_up(&e);
+    confidence_keeps_its_promise(&e);
+}
+
+#[test]
+fn the_substituted_and_skipped_furi_are_absent() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    write_corpus(dir.path(), Split::Dev, Size::SMALL, &real).unwrap();
+    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let e = evaluate(dir.path(), &Options::default()).unwrap();
+    // The sessions where a furi of the story is not in the truth: skipped, or
+    // replaced by another movement.
+    let short: Vec<&str> = truth
+        .sessions
+        .iter()
+        .filter(|s| s.kind.as_deref() == Some("synthetic"))
+        .filter(|s| {
+            let names: std::collections::BTreeSet<&str> =
+                s.furi.iter().map(|f| f.name.as_str()).collect();
+            let story = truth.sessions.iter().filter(|o| o.story == s.story);
+            story
+                .flat_map(|o| o.furi.iter())
+                .any(|f| !names.contains(f.name.as_str()))
+        })
+        .map(|s| s.file.as_str())
+        .collect();
+    assert!(short.len() >= 4, "{short:?}");
+    let false_found = e.instances.iter().filter(|i| i.outcome == "false").count();
+    assert_eq!(false_found, 0);
+}

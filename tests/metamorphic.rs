@@ -1,0 +1,231 @@
+//! Metamorphic tests of the boundaries: they need no ground truth. The same take
+//! played slower or faster must give boundaries that scale with the tempo; turned
+//! about the vertical and moved, the same boundaries; cut one second after its last
+//! furi, the same boundaries.
+//!
+//! Where the bound (one frame plus 0.02 s for tempo, one frame for the rest)
+//! is met, it is asserted. Where it is not yet met (the tempo on the samples, just,
+//! and on the evaluation corpus, whose flowing and real-motion takes move a
+//! boundary between the pass and the movement profile), the bound asserted is the
+//! one measured today, so that a change that makes it worse fails; README's
+//! matching section gives both.
+
+mod common;
+
+use furi::analysis::{Options, analyze_session};
+use furi::readers::native_csv::write_with_precision;
+use furi::readers::read_path;
+use furi::recording::Recording;
+use furi::report::Report;
+use furi::story::{Story, load_story};
+use furi::synth::corpus::{Size, Split, write_corpus};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// The same take `k` times as long (played slower for k > 1), at the same rate:
+/// each new frame linearly interpolated between the two nearest old ones, a
+/// missing marker missing wherever either is.
+fn at_tempo(recording: &Recording, k: f64) -> Recording {
+    let n = recording.frame_count();
+    let markers = recording.marker_count();
+    let m = ((n - 1) as f64 * k).round() as usize + 1;
+    let positions = recording.positions();
+    let mut out = Vec::with_capacity(m * markers);
+    for j in 0..m {
+        let t = j as f64 / k;
+        let lo = (t.floor() as usize).min(n - 1);
+        let hi = (lo + 1).min(n - 1);
+        let w = (t - lo as f64) as f32;
+        for marker in 0..markers {
+            let (a, b) = (
+                positions[lo * markers + marker],
+                positions[hi * markers + marker],
+            );
+            out.push(a + (b - a) * w);
+        }
+    }
+    Recording::new(
+        recording.rate(),
+        recording.labels().to_vec(),
+        out,
+        recording.meta.clone(),
+    )
+    .unwrap()
+}
+
+/// The take turned about the vertical (Y in furi's CSV) and moved on the floor.
+fn turned_and_moved(recording: &Recording, degrees: f32, shift: Vec3) -> Recording {
+    let turn = glam::Mat3::from_rotation_y(degrees.to_radians());
+    let positions = recording
+        .positions()
+        .iter()
+        .map(|p| turn * *p + shift)
+        .collect();
+    Recording::new(
+        recording.rate(),
+        recording.labels().to_vec(),
+        positions,
+        recording.meta.clone(),
+    )
+    .unwrap()
+}
+
+fn analyse(recording: &Recording, story: &Story, dir: &Path, name: &str) -> Report {
+    let path = dir.join(name);
+    let mut bytes = Vec::new();
+    write_with_precision(recording, 3, &mut bytes).unwrap();
+    std::fs::write(&path, bytes).unwrap();
+    analyze_session(&path, story, &Options::default(), &mut |_| true).unwrap()
+}
+
+/// The furi found, by name and instance, with their boundaries (s).
+fn boundaries(report: &Report) -> Vec<(String, f64, f64)> {
+    let mut found: Vec<(String, f64, f64)> = report
+        .furi
+        .iter()
+        .filter(|f| f.present)
+        .map(|f| (f.name.clone(), f.start_s, f.end_s))
+        .collect();
+    found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    found
+}
+
+/// The worst boundary deviation of `variant` from `base` scaled by `k`; infinite if
+/// the two found other furi.
+fn worst_deviation(base: &[(String, f64, f64)], variant: &[(String, f64, f64)], k: f64) -> f64 {
+    if base.len() != variant.len() || base.iter().zip(variant).any(|(a, b)| a.0 != b.0) {
+        return f64::INFINITY;
+    }
+    base.iter()
+        .zip(variant)
+        .flat_map(|(a, b)| [(b.1 - k * a.1).abs(), (b.2 - k * a.2).abs()])
+        .fold(0.0, f64::max)
+}
+
+/// One session and the bounds it is held to.
+struct Case {
+    session: PathBuf,
+    story: PathBuf,
+}
+
+struct Bounds {
+    /// Tempo factors with their bound beyond one frame.
+    tempos: Vec<(f64, f64)>,
+    /// The bound beyond one frame for turned/moved and for the cut.
+    same: f64,
+}
+
+/// Checks every variant of every case; the failures, one line each.
+fn check(cases: &[Case], bounds: &Bounds) -> Vec<String> {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for case in cases {
+        let story = load_story(&case.story, &Options::default()).unwrap();
+        let recording = read_path(&case.session).unwrap();
+        let frame = 1.0 / recording.rate().0;
+        let base_report = analyse(&recording, &story, tmp.path(), "base.csv");
+        let base = boundaries(&base_report);
+        assert!(
+            !base.is_empty(),
+            "{}: no furi found",
+            case.session.display()
+        );
+        let mut check_one = |what: String, variant: &Recording, k: f64, bound: f64| {
+            let found = boundaries(&analyse(variant, &story, tmp.path(), "variant.csv"));
+            let worst = worst_deviation(&base, &found, k);
+            if worst > frame + bound {
+                failures.push(format!(
+                    "{} {what}: worst boundary deviation {worst:.3} s (limit {:.3} s); {base:?} then {found:?}",
+                    case.session.display(),
+                    frame + bound
+                ));
+            }
+        };
+        for &(k, bound) in &bounds.tempos {
+            check_one(format!("tempo x{k}"), &at_tempo(&recording, k), k, bound);
+        }
+        let turned = turned_and_moved(&recording, 137.0, Vec3::new(900.0, 0.0, -650.0));
+        check_one(
+            "turned 137 deg, moved 1.1 m".into(),
+            &turned,
+            1.0,
+            bounds.same,
+        );
+        let last_end = base.iter().map(|b| b.2).fold(0.0, f64::max);
+        let keep = recording
+            .rate()
+            .frame_at(furi::units::Seconds(last_end + 1.0))
+            .0
+            + 1;
+        if keep < recording.frame_count() {
+            let cut = recording.slice_frames(0..keep);
+            check_one("cut 1 s after its last furi".into(), &cut, 1.0, bounds.same);
+        }
+    }
+    failures
+}
+
+fn sample_cases() -> Vec<Case> {
+    let samples = common::samples();
+    let truth = furi::evaluation::read_ground_truth(&samples).unwrap();
+    truth
+        .sessions
+        .iter()
+        .map(|s| Case {
+            session: samples.join(&s.file),
+            story: samples.join("teacher").join(&s.story),
+        })
+        .collect()
+}
+
+#[test]
+fn sample_boundaries_ignore_turns_moves_and_cuts() {
+    let bounds = Bounds {
+        tempos: Vec::new(),
+        same: 0.0,
+    };
+    let failures = check(&sample_cases(), &bounds);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn sample_boundaries_scale_with_the_tempo_as_closely_as_measured() {
+    // The bound is 0.02 s beyond a frame. Measured: within it at 0.8 and
+    // 1.25 but for one boundary of a repeated furi (0.038 s against 0.037 s); up to
+    // 0.066 s at 1.33, where a boundary is placed by the pass in one take and by the
+    // movement profile in the other.
+    let bounds = Bounds {
+        tempos: vec![(0.75, 0.08), (0.8, 0.03), (1.25, 0.03), (1.33, 0.08)],
+        same: 0.0,
+    };
+    let failures = check(&sample_cases(), &bounds);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn corpus_boundaries_stay_as_close_as_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    write_corpus(dir.path(), Split::Dev, Size::SMALL, &real).unwrap();
+    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    // The first take of each story: a synthetic flowing or resting one, and a
+    // real-motion cut.
+    let mut cases: Vec<Case> = Vec::new();
+    for s in &truth.sessions {
+        if !cases.iter().any(|c| c.story.ends_with(&s.story)) {
+            cases.push(Case {
+                session: dir.path().join(&s.file),
+                story: dir.path().join("teacher").join(&s.story),
+            });
+        }
+    }
+    assert!(cases.len() >= 3, "{} stories", cases.len());
+    // Measured on the dev split: up to 0.24 s on synthetic takes and 0.75 s on the
+    // real-motion cuts at 1.25 to 1.33; turned and moved, within a frame.
+    let bounds = Bounds {
+        tempos: vec![(0.8, 0.8), (1.25, 0.8)],
+        same: 0.0,
+    };
+    let failures = check(&cases, &bounds);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
