@@ -21,6 +21,8 @@ pub enum Format {
     C3d,
     MotiveCsv,
     ViconCsv,
+    QualisysTsv,
+    Bvh,
 }
 
 impl Format {
@@ -31,6 +33,8 @@ impl Format {
             Format::C3d => "c3d",
             Format::MotiveCsv => "motive-csv",
             Format::ViconCsv => "vicon-csv",
+            Format::QualisysTsv => "qualisys-tsv",
+            Format::Bvh => "bvh",
         }
     }
 }
@@ -199,6 +203,10 @@ pub struct SourceMeta {
     /// Vicon CSV: z); `None` where it says nothing.
     #[serde(default)]
     pub declared_up: Option<UpAxis>,
+    /// What the file's header says besides the trajectories (QTM's cameras and time
+    /// stamp, a BVH skeleton's joints and naming), as `furi info` shows it.
+    #[serde(default)]
+    pub facts: Vec<(String, String)>,
 }
 
 impl SourceMeta {
@@ -210,6 +218,7 @@ impl SourceMeta {
             first_frame: 1,
             warnings: Vec::new(),
             declared_up: None,
+            facts: Vec::new(),
         }
     }
 }

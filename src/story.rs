@@ -108,7 +108,7 @@ pub fn is_marker_file(path: &Path) -> bool {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
             .as_deref(),
-        Some("csv" | "trc" | "c3d")
+        Some("csv" | "trc" | "c3d" | "tsv" | "bvh")
     )
 }
 
@@ -160,7 +160,7 @@ pub fn load_story_within(
     if files.is_empty() {
         return Err(Error::config(
             dir,
-            "the teacher folder holds no marker files (.csv, .trc, .c3d)",
+            "the teacher folder holds no marker files (.csv, .trc, .c3d, .tsv, .bvh)",
         ));
     }
     let toml_path = dir.join("story.toml");

@@ -17,7 +17,7 @@ pub const REPORTS: &str = "reports";
 pub const CONFIG: &str = "furi.toml";
 
 /// File extensions of marker files (case-insensitive); other files in `sessions/` are ignored.
-pub const MARKER_EXTENSIONS: &[&str] = &["csv", "trc", "c3d"];
+pub const MARKER_EXTENSIONS: &[&str] = &["csv", "trc", "c3d", "tsv", "bvh"];
 
 /// What a path inside the capture folder is.
 #[derive(Clone, Debug, PartialEq, Eq)]

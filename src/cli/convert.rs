@@ -1,6 +1,6 @@
 use clap::{Args, ValueEnum};
 use furi::error::Error;
-use furi::readers::{self, ReadOptions, native_csv};
+use furi::readers::{self, ReadOptions, c3d, native_csv, trc};
 use furi::recording::Recording;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,6 +24,10 @@ pub struct ConvertArgs {
 pub enum ConvertTarget {
     /// furi's native CSV.
     Csv,
+    /// TRC (tab separated, millimetres), as OpenSim reads it.
+    Trc,
+    /// C3D (Intel, float storage, millimetres).
+    C3d,
 }
 
 pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
@@ -39,6 +43,10 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     let mut out = Vec::new();
     match args.to {
         ConvertTarget::Csv => native_csv::write(&recording, &mut out)?,
+        ConvertTarget::Trc => trc::write(&recording, &mut out)?,
+        ConvertTarget::C3d => {
+            c3d::write::write(&recording, &mut out).map_err(|e| Error::io(&args.file, e))?
+        }
     }
     match &args.output {
         Some(path) => furi::report::write_atomic(path, &out).map_err(|e| Error::io(path, e))?,
@@ -47,7 +55,8 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Labels the native CSV header can hold: no separators, quotes or line breaks.
+/// Labels every writer's header can hold: no separators (commas, tabs), quotes or
+/// line breaks.
 fn csv_safe_labels(recording: Recording) -> (Recording, Vec<String>) {
     let unsafe_char = |c: char| c == ',' || c == '"' || c.is_control();
     if !recording.labels().iter().any(|l| l.contains(unsafe_char)) {

@@ -52,6 +52,9 @@ struct Info {
     marker_set_source: Option<String>,
     missing_total: usize,
     missing: Vec<Missing>,
+    /// What the file's header says besides the trajectories (QTM TSV, BVH).
+    #[serde(skip_serializing_if = "serde_json::Map::is_empty")]
+    header: serde_json::Map<String, serde_json::Value>,
     warnings: Vec<String>,
 }
 
@@ -168,6 +171,12 @@ impl Info {
             marker_set: marker_set.map(|(name, _)| name),
             missing_total: missing.iter().map(|m| m.samples).sum(),
             missing,
+            header: recording
+                .meta
+                .facts
+                .iter()
+                .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
+                .collect(),
             warnings: recording.meta.warnings.clone(),
         }
     }
@@ -222,6 +231,12 @@ impl Info {
                 100.0 * self.missing_total as f64 / (self.frames * self.markers).max(1) as f64
             ),
         );
+        for (key, value) in &self.header {
+            line(
+                &key.replace('_', " "),
+                value.as_str().unwrap_or_default().to_string(),
+            );
+        }
         line("markers", self.markers.to_string());
         let width = self
             .missing

@@ -37,7 +37,7 @@ pub enum Command {
     Angles(angles::AnglesArgs),
     /// Describe a marker file: format, rate, frames, markers, units, vertical axis, gaps.
     Info(info::InfoArgs),
-    /// Convert a marker file to furi's native CSV.
+    /// Convert a marker file to furi's native CSV, TRC or C3D.
     Convert(convert::ConvertArgs),
     /// Compare two takes of the same student furi by furi (consistency).
     Compare(compare::CompareArgs),
@@ -53,7 +53,7 @@ pub enum Command {
 /// Options shared by every command that analyses a recording.
 #[derive(Debug, Clone, Args)]
 pub struct AnalysisArgs {
-    /// Marker set: a preset name (paper32, plug-in-gait, cmu41) or a TOML file.
+    /// Marker set: a preset name (paper32, plug-in-gait, cmu41, bvh, bvh-xsens, bvh-neuron, bvh-rokoko) or a TOML file.
     #[arg(long, value_name = "PRESET|FILE")]
     pub markers: Option<String>,
     /// The file's vertical axis (x, y, z, -x, -y, -z); default y for furi CSV, else detected.

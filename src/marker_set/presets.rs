@@ -19,20 +19,63 @@
 //!   below the waist frame's horizontal, towards the back).
 
 use super::{MarkerSet, MarkerSource, Role, find_label};
+use crate::readers::bvh::naming::{NAMINGS, Naming};
 
 /// The names `--markers` and `furi.toml` accept.
-pub const NAMES: &[&str] = &["paper32", "plug-in-gait", "cmu41"];
+/// The BVH presets come in the order of `readers::bvh::naming::NAMINGS`, most
+/// particular first, so that a tie in [`detect`] goes to the naming the reader chose.
+pub const NAMES: &[&str] = &[
+    "paper32",
+    "plug-in-gait",
+    "cmu41",
+    "bvh-xsens",
+    "bvh-rokoko",
+    "bvh-neuron",
+    "bvh",
+];
 
 pub fn by_name(name: &str) -> Result<MarkerSet, String> {
     match name.trim().to_ascii_lowercase().as_str() {
         "paper32" => Ok(MarkerSet::paper32()),
         "plug-in-gait" => Ok(plug_in_gait()),
         "cmu41" => Ok(cmu41()),
-        _ => Err(format!(
-            "unknown marker-set preset '{name}' (presets: {})",
-            NAMES.join(", ")
-        )),
+        other => match NAMINGS.iter().find(|n| n.preset == other) {
+            Some(naming) => Ok(bvh(naming)),
+            None => Err(format!(
+                "unknown marker-set preset '{name}' (presets: {})",
+                NAMES.join(", ")
+            )),
+        },
     }
+}
+
+/// A BVH skeleton of one joint naming: the joints for the limbs, neck and thorax,
+/// and the virtual waist and head markers the BVH reader adds from the hips' and
+/// head's orientation (see `readers::bvh`).
+pub fn bvh(naming: &Naming) -> MarkerSet {
+    MarkerSet::new(
+        naming.preset,
+        vec![
+            (Role::HeadLeft, label("head_left")),
+            (Role::HeadRight, label("head_right")),
+            (Role::HeadTop, label("head_centre")),
+            (Role::Chest, label(naming.neck)),
+            (Role::LShoulder, label(naming.l_shoulder)),
+            (Role::LElbow, label(naming.l_elbow)),
+            (Role::LHand, label(naming.l_wrist)),
+            (Role::RShoulder, label(naming.r_shoulder)),
+            (Role::RElbow, label(naming.r_elbow)),
+            (Role::RHand, label(naming.r_wrist)),
+            (Role::ShoulderRef, label(naming.thorax)),
+            (Role::WaistBack, label("waist_back")),
+            (Role::WaistLeft, label("waist_left")),
+            (Role::WaistRight, label("waist_right")),
+            (Role::LKnee, label(naming.l_knee)),
+            (Role::RKnee, label(naming.r_knee)),
+            (Role::LFoot, label(naming.l_ankle)),
+            (Role::RFoot, label(naming.r_ankle)),
+        ],
+    )
 }
 
 /// The preset whose labels a recording has: among the presets that fill every

@@ -10,6 +10,7 @@
 
 mod params;
 mod processor;
+pub mod write;
 
 use super::{ReadOptions, unique_labels};
 use crate::error::ReadError;

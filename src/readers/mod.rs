@@ -1,9 +1,13 @@
 //! Readers for marker files. The format is chosen from the content; the extension
 //! only breaks ties.
 
+pub mod bvh;
 pub mod c3d;
+mod decimal;
 pub mod motive_csv;
 pub mod native_csv;
+pub mod qualisys_tsv;
+mod rows;
 mod text;
 pub mod trc;
 pub mod vicon_csv;
@@ -39,9 +43,17 @@ pub fn read_path_with(path: &Path, options: &ReadOptions) -> Result<Recording, E
     let extension = extension_of(path);
     let format = detect_format(&head, extension.as_deref()).map_err(|e| Error::read(path, e))?;
     if format == Format::NativeCsv && !options.zeros_missing {
-        let stream =
-            std::io::BufReader::with_capacity(1 << 16, std::io::Cursor::new(head).chain(file));
         let size = file_size(path);
+        let stream = std::io::Cursor::new(&head).chain(&mut file);
+        if let Some(recording) =
+            native_csv::read_stream_fast(stream, size).map_err(|e| Error::read(path, e))?
+        {
+            return Ok(recording);
+        }
+        // A file for the csv-crate reader: read again from the start.
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::Start(0)).map_err(fail)?;
+        let stream = std::io::BufReader::with_capacity(1 << 16, file);
         return native_csv::read_from_sized(stream, size).map_err(|e| Error::read(path, e));
     }
     let mut bytes = head;
@@ -85,6 +97,8 @@ pub fn read_bytes_with(
         Format::C3d => c3d::read(bytes, options),
         Format::MotiveCsv => motive_csv::read(bytes, options),
         Format::ViconCsv => vicon_csv::read(bytes, options),
+        Format::QualisysTsv => qualisys_tsv::read(bytes, options),
+        Format::Bvh => bvh::read(bytes, options),
     }
 }
 
@@ -115,6 +129,12 @@ pub fn detect_format(bytes: &[u8], extension: Option<&str>) -> Result<Format, Re
     let second_line = lines.next().unwrap_or("");
     if trc::looks_like_trc(first_line) {
         return Ok(Format::Trc);
+    }
+    if qualisys_tsv::looks_like_qualisys(first_line) {
+        return Ok(Format::QualisysTsv);
+    }
+    if bvh::looks_like_bvh(first_line) {
+        return Ok(Format::Bvh);
     }
     if motive_csv::looks_like_motive(first_line) {
         return Ok(Format::MotiveCsv);
@@ -158,14 +178,14 @@ fn looks_binary(head: &[u8]) -> bool {
 
 /// The vertical axis to use when neither the user nor the standing pose says: what
 /// the file declares, else the habit of its format (C3D producers write Z up,
-/// OpenSim-style TRC and furi's own CSV Y up).
+/// OpenSim-style TRC and furi's own CSV Y up; QTM Z up by its default, BVH Y up).
 pub fn conventional_up(recording: &Recording) -> UpAxis {
     recording
         .meta
         .declared_up
         .unwrap_or(match recording.meta.format {
-            Format::C3d | Format::ViconCsv => UpAxis::Z,
-            Format::NativeCsv | Format::Trc | Format::MotiveCsv => UpAxis::Y,
+            Format::C3d | Format::ViconCsv | Format::QualisysTsv => UpAxis::Z,
+            Format::NativeCsv | Format::Trc | Format::MotiveCsv | Format::Bvh => UpAxis::Y,
         })
 }
 

@@ -9,6 +9,8 @@ use crate::recording::{Format, LengthUnit, Recording, SourceMeta};
 use crate::units::Hz;
 use glam::Vec3;
 
+mod fast;
+
 /// Whether a line is a native CSV header.
 pub fn looks_like_header(line: &str) -> bool {
     let cells: Vec<&str> = line
@@ -146,9 +148,102 @@ fn check_utf8(row: &csv::ByteRecord, line: usize) -> Result<(), ReadError> {
     ))
 }
 
-/// Reads a native CSV file from memory.
+/// Reads a native CSV file from memory: by the fast reader, or by the csv-crate
+/// reader where the fast one is not sure (see `fast`), with the same result.
 pub fn read(bytes: &[u8]) -> Result<Recording, ReadError> {
+    match read_fast(bytes) {
+        Some((header, times, positions)) => finish(header, times, positions),
+        None => read_with_csv_crate(bytes),
+    }
+}
+
+/// The fast reader alone, `None` where it hands the file to the csv-crate reader:
+/// for the tests that hold the two to the same bits, and the benchmarks.
+pub fn read_fast_only(bytes: &[u8]) -> Option<Result<Recording, ReadError>> {
+    read_fast(bytes).map(|(header, times, positions)| finish(header, times, positions))
+}
+
+fn read_fast(bytes: &[u8]) -> Option<(Header, Vec<f64>, Vec<Vec3>)> {
+    let layout = fast::find_header(bytes).ok()??;
+    let (mut times, mut positions) = (Vec::new(), Vec::new());
+    fast::parse_data(
+        &bytes[layout.data_start..],
+        &layout.header,
+        &mut times,
+        &mut positions,
+    )
+    .ok()?;
+    Some((layout.header, times, positions))
+}
+
+/// Reads a native CSV file from memory with the csv crate, a row at a time: the
+/// reader that defines the format's results and errors (the fast reader is tested
+/// against it, and hands it every file it is not sure of).
+pub fn read_with_csv_crate(bytes: &[u8]) -> Result<Recording, ReadError> {
     read_from_sized(bytes, bytes.len() as u64)
+}
+
+/// How much of a stream the fast reader parses at a time.
+const STREAM_CHUNK: usize = 256 * 1024;
+
+/// Reads native CSV from a stream of about `size_hint` bytes with the fast reader,
+/// a chunk at a time; `Ok(None)` when the file is one for the csv-crate reader
+/// (read it again from the start with [`read_from_sized`]).
+pub fn read_stream_fast(
+    mut source: impl std::io::Read,
+    size_hint: u64,
+) -> Result<Option<Recording>, ReadError> {
+    use std::io::Read;
+    let mut buffer: Vec<u8> = Vec::with_capacity(2 * STREAM_CHUNK);
+    let mut at_end = false;
+    let mut fill = |buffer: &mut Vec<u8>, at_end: &mut bool| -> Result<(), ReadError> {
+        let want = (2 * STREAM_CHUNK)
+            .saturating_sub(buffer.len())
+            .max(STREAM_CHUNK);
+        let got = (&mut source).take(want as u64).read_to_end(buffer)?;
+        *at_end = got == 0;
+        Ok(())
+    };
+    let layout = loop {
+        match fast::find_header(&buffer) {
+            Ok(Some(layout)) => break layout,
+            Ok(None) if !at_end && buffer.len() < 16 * STREAM_CHUNK => {
+                fill(&mut buffer, &mut at_end)?
+            }
+            _ => return Ok(None),
+        }
+    };
+    buffer.drain(..layout.data_start);
+    let header = layout.header;
+    let most_samples = usize::try_from(size_hint / 6).unwrap_or(0);
+    let mut times = Vec::new();
+    let mut positions = Vec::with_capacity(most_samples);
+    loop {
+        if !at_end && buffer.len() < STREAM_CHUNK {
+            fill(&mut buffer, &mut at_end)?;
+            continue;
+        }
+        let whole = if at_end {
+            buffer.len()
+        } else {
+            match memchr::memrchr(b'\n', &buffer) {
+                Some(i) => i + 1,
+                // A line longer than the buffer: read on until it ends.
+                None => {
+                    fill(&mut buffer, &mut at_end)?;
+                    continue;
+                }
+            }
+        };
+        if fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions).is_err() {
+            return Ok(None);
+        }
+        buffer.drain(..whole);
+        if at_end {
+            break;
+        }
+    }
+    finish(header, times, positions).map(Some)
 }
 
 /// Reads a native CSV file from a stream, one row at a time, so that a long take is
@@ -222,6 +317,15 @@ pub fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Rec
             ));
         }
     }
+    finish(header, times, positions)
+}
+
+/// The recording from the rows both readers parse.
+fn finish(
+    header: Header,
+    times: Vec<f64>,
+    mut positions: Vec<Vec3>,
+) -> Result<Recording, ReadError> {
     // Gives back the reserved room the file did not fill (a remap, not a copy).
     positions.shrink_to_fit();
     let rate = rate_from_times(&times)?;

@@ -44,8 +44,24 @@ impl HeaderValues<'_> {
     }
 }
 
-/// Reads a TRC file.
+/// Reads a TRC file, its data rows on every core.
 pub fn read(bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
+    read_by(bytes, options, read_rows_parallel)
+}
+
+/// Reads a TRC file a line at a time: the reader that defines the results (the
+/// parallel one is tested against it to the bit).
+pub fn read_line_by_line(bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
+    read_by(bytes, options, read_rows)
+}
+
+type RowsReader = fn(&[&str], usize, char, usize, f32, &ReadOptions) -> Result<Rows, ReadError>;
+
+fn read_by(
+    bytes: &[u8],
+    options: &ReadOptions,
+    read_rows: RowsReader,
+) -> Result<Recording, ReadError> {
     let text = text::decode(bytes);
     let lines: Vec<&str> = text.lines().collect();
     if !lines.first().is_some_and(|l| looks_like_trc(l)) {
@@ -161,12 +177,226 @@ fn marker_labels(cells: &[&str]) -> Vec<String> {
     }
 }
 
+/// What one data line holds.
+enum Line {
+    /// Every cell empty: no frame.
+    Blank,
+    Row {
+        frame: i64,
+        time: f64,
+        /// Fewer cells than the labelled markers need.
+        shorter: bool,
+        /// Values in cells beyond the labelled markers.
+        wider: bool,
+    },
+}
+
+/// Reads one data line, its samples into `out` (one per marker).
+fn parse_line<'a>(
+    line: &'a str,
+    line_no: usize,
+    separator: char,
+    to_mm: f32,
+    options: &ReadOptions,
+    row: &mut Vec<&'a str>,
+    out: &mut [glam::Vec3],
+) -> Result<Line, ReadError> {
+    let width = 2 + 3 * out.len();
+    text::cells_into(line, separator, row);
+    if text::is_blank(row) {
+        return Ok(Line::Blank);
+    }
+    let frame = row
+        .first()
+        .and_then(|c| text::number(c))
+        .ok_or_else(|| {
+            ReadError::syntax(
+                line_no,
+                format!(
+                    "frame number '{}' is not a number",
+                    row.first().copied().unwrap_or("")
+                ),
+            )
+        })?
+        .round() as i64;
+    let time = row.get(1).and_then(|c| text::number(c)).unwrap_or(f64::NAN);
+    let shorter = row.len() < width;
+    let wider = !shorter && row[width..].iter().any(|c| !c.is_empty());
+    for (m, sample) in out.iter_mut().enumerate() {
+        let c = 2 + 3 * m;
+        let x = text::coordinate(row.get(c), line_no, c + 1, false)?;
+        let y = text::coordinate(row.get(c + 1), line_no, c + 2, false)?;
+        let z = text::coordinate(row.get(c + 2), line_no, c + 3, false)?;
+        *sample = text::sample(x, y, z, to_mm, options.zeros_missing);
+    }
+    Ok(Line::Row {
+        frame,
+        time,
+        shorter,
+        wider,
+    })
+}
+
+/// [`parse_line`] in one pass over a line of plain decimals and empty cells (what
+/// writers write); `None` for any other line, which [`parse_line`] then reads.
+#[inline]
+fn parse_line_plain(
+    line: &str,
+    separator: u8,
+    to_mm: f32,
+    options: &ReadOptions,
+    out: &mut [glam::Vec3],
+) -> Option<Line> {
+    let mut rest = line.as_bytes();
+    if rest.is_empty() || !rest.is_ascii() {
+        return None;
+    }
+    let (frame, used) = super::decimal::parse_f64_prefix(rest)?;
+    rest = plain_cell_end(rest, used, separator)?;
+    let (time, used) = match super::decimal::parse_f64_prefix(rest) {
+        Some(parsed) => parsed,
+        None if rest.first() == Some(&separator) => (f64::NAN, 0),
+        None => return None,
+    };
+    let mut rest = Some(plain_cell_end(rest, used, separator)?);
+    let mut cells = 2;
+    for sample in out.iter_mut() {
+        let mut xyz = [f32::NAN; 3];
+        for value in &mut xyz {
+            let Some(bytes) = rest else {
+                break;
+            };
+            cells += 1;
+            let used = match super::decimal::parse_f32_prefix(bytes) {
+                Some((v, used)) => {
+                    *value = v;
+                    used
+                }
+                None => 0,
+            };
+            rest = match bytes.get(used) {
+                None => None,
+                Some(&b) if b == separator => Some(&bytes[used + 1..]),
+                Some(_) => return None,
+            };
+        }
+        *sample = text::sample(xyz[0], xyz[1], xyz[2], to_mm, options.zeros_missing);
+    }
+    let width = 2 + 3 * out.len();
+    let shorter = cells < width;
+    // What is left after the last marker's cells: values there make the row wider.
+    let wider = rest.is_some_and(|tail| tail.iter().any(|&b| b != separator));
+    if rest.is_some_and(|tail| tail.iter().any(|b| b.is_ascii_whitespace() || *b == b'"')) {
+        return None;
+    }
+    Some(Line::Row {
+        frame: frame.round() as i64,
+        time,
+        shorter,
+        wider,
+    })
+}
+
+/// The rest of a line after a cell of `used` bytes and its separator; `None` when
+/// the cell does not end there (or the line ends, which only the caller may allow).
+#[inline]
+fn plain_cell_end(bytes: &[u8], used: usize, separator: u8) -> Option<&[u8]> {
+    (bytes.get(used) == Some(&separator)).then(|| &bytes[used + 1..])
+}
+
+/// What the rows of a stretch of lines told besides their samples.
+#[derive(Default)]
+struct Tally {
+    first_frame: Option<i64>,
+    last_frame: Option<i64>,
+    jumps: usize,
+    wider: usize,
+    shorter: usize,
+}
+
+impl Tally {
+    fn count(&mut self, frame: i64, shorter: bool, wider: bool) {
+        if self.first_frame.is_none() {
+            self.first_frame = Some(frame);
+        }
+        // Frame numbers are any number the file holds: no overflow at i64::MAX.
+        if self
+            .last_frame
+            .is_some_and(|p| p.checked_add(1) != Some(frame))
+        {
+            self.jumps += 1;
+        }
+        self.last_frame = Some(frame);
+        self.shorter += usize::from(shorter);
+        self.wider += usize::from(wider);
+    }
+
+    /// This tally followed by `next`'s.
+    fn then(mut self, next: Tally) -> Tally {
+        if let (Some(last), Some(first)) = (self.last_frame, next.first_frame)
+            && last.checked_add(1) != Some(first)
+        {
+            self.jumps += 1;
+        }
+        Tally {
+            first_frame: self.first_frame.or(next.first_frame),
+            last_frame: next.last_frame.or(self.last_frame),
+            jumps: self.jumps + next.jumps,
+            wider: self.wider + next.wider,
+            shorter: self.shorter + next.shorter,
+        }
+    }
+}
+
 struct Rows {
     positions: Vec<glam::Vec3>,
     times: Vec<f64>,
     frames: usize,
     first_frame: Option<i64>,
     warnings: Vec<String>,
+}
+
+impl Rows {
+    fn new(positions: Vec<glam::Vec3>, times: Vec<f64>, tally: Tally, markers: usize) -> Rows {
+        let width = 2 + 3 * markers;
+        let mut warnings = Vec::new();
+        if tally.wider > 0 {
+            warnings.push(format!(
+                "{} rows have values beyond the {markers} labelled markers; those columns are ignored",
+                tally.wider
+            ));
+        }
+        if tally.shorter > 0 {
+            warnings.push(format!(
+                "{} rows have fewer than {width} cells; the cells they lack are missing samples",
+                tally.shorter
+            ));
+        }
+        if tally.jumps > 0 {
+            warnings.push(format!(
+                "frame numbers do not increase by 1 at {} rows (dropped frames?)",
+                tally.jumps
+            ));
+        }
+        Rows {
+            frames: times.len(),
+            positions,
+            times,
+            first_frame: tally.first_frame,
+            warnings,
+        }
+    }
+}
+
+/// Room for the rows of `data`: sized from the lines actually there (not from a
+/// header count), and never past what their bytes could hold ("x,y,z," takes six
+/// at least).
+fn reserve_for(data: &[&str], markers: usize) -> (Vec<glam::Vec3>, Vec<f64>) {
+    let data_bytes: usize = data.iter().map(|l| l.len() + 1).sum();
+    (
+        Vec::with_capacity(data.len().saturating_mul(markers).min(data_bytes / 6)),
+        Vec::with_capacity(data.len()),
+    )
 }
 
 fn read_rows(
@@ -177,84 +407,91 @@ fn read_rows(
     to_mm: f32,
     options: &ReadOptions,
 ) -> Result<Rows, ReadError> {
-    let width = 2 + 3 * markers;
-    let mut rows = Rows {
-        positions: Vec::new(),
-        times: Vec::new(),
-        frames: 0,
-        first_frame: None,
-        warnings: Vec::new(),
-    };
-    // Sized from the lines actually there (not from a header count), and never past
-    // what their bytes could hold ("x,y,z," takes six at least).
     let data = lines.get(from..).unwrap_or(&[]);
+    let (mut positions, mut times) = reserve_for(data, markers);
+    let mut tally = Tally::default();
+    let mut row: Vec<&str> = Vec::with_capacity(2 + 3 * markers);
+    let mut out = vec![glam::Vec3::NAN; markers];
+    for (i, line) in data.iter().enumerate() {
+        let line_no = from + i + 1;
+        match parse_line(line, line_no, separator, to_mm, options, &mut row, &mut out)? {
+            Line::Blank => {}
+            Line::Row {
+                frame,
+                time,
+                shorter,
+                wider,
+            } => {
+                tally.count(frame, shorter, wider);
+                times.push(time);
+                positions.extend_from_slice(&out);
+            }
+        }
+    }
+    Ok(Rows::new(positions, times, tally, markers))
+}
+
+/// [`read_rows`] on every core: stretches of lines parsed apart (plain lines in
+/// one pass), their tallies joined in order; the first error in the file's order.
+fn read_rows_parallel(
+    lines: &[&str],
+    from: usize,
+    separator: char,
+    markers: usize,
+    to_mm: f32,
+    options: &ReadOptions,
+) -> Result<Rows, ReadError> {
+    let data = lines.get(from..).unwrap_or(&[]);
+    let (mut positions, mut times) = reserve_for(data, markers);
     let data_bytes: usize = data.iter().map(|l| l.len() + 1).sum();
-    rows.positions
-        .reserve(data.len().saturating_mul(markers).min(data_bytes / 6));
-    rows.times.reserve(data.len());
-    let (mut wider, mut shorter, mut jumps) = (0usize, 0usize, 0usize);
-    let mut previous: Option<i64> = None;
-    let mut row: Vec<&str> = Vec::with_capacity(width);
-    for (i, line) in lines.iter().enumerate().skip(from) {
-        let line_no = i + 1;
-        text::cells_into(line, separator, &mut row);
-        if text::is_blank(&row) {
-            continue;
-        }
-        let frame = row
-            .first()
-            .and_then(|c| text::number(c))
-            .ok_or_else(|| {
-                ReadError::syntax(
-                    line_no,
-                    format!(
-                        "frame number '{}' is not a number",
-                        row.first().copied().unwrap_or("")
-                    ),
-                )
-            })?
-            .round() as i64;
-        if rows.first_frame.is_none() {
-            rows.first_frame = Some(frame);
-        }
-        // Frame numbers are any number the file holds: no overflow at i64::MAX.
-        if previous.is_some_and(|p| p.checked_add(1) != Some(frame)) {
-            jumps += 1;
-        }
-        previous = Some(frame);
-        let time = row.get(1).and_then(|c| text::number(c)).unwrap_or(f64::NAN);
-        rows.times.push(time);
-        if row.len() < width {
-            shorter += 1;
-        } else if row[width..].iter().any(|c| !c.is_empty()) {
-            wider += 1;
-        }
-        for m in 0..markers {
-            let c = 2 + 3 * m;
-            let x = text::coordinate(row.get(c), line_no, c + 1, false)?;
-            let y = text::coordinate(row.get(c + 1), line_no, c + 2, false)?;
-            let z = text::coordinate(row.get(c + 2), line_no, c + 3, false)?;
-            rows.positions
-                .push(text::sample(x, y, z, to_mm, options.zeros_missing));
-        }
-        rows.frames += 1;
-    }
-    if wider > 0 {
-        rows.warnings.push(format!(
-            "{wider} rows have values beyond the {markers} labelled markers; those columns are ignored"
-        ));
-    }
-    if shorter > 0 {
-        rows.warnings.push(format!(
-            "{shorter} rows have fewer than {width} cells; the cells they lack are missing samples"
-        ));
-    }
-    if jumps > 0 {
-        rows.warnings.push(format!(
-            "frame numbers do not increase by 1 at {jumps} rows (dropped frames?)"
-        ));
-    }
-    Ok(rows)
+    let per_piece = (super::rows::PIECE_BYTES * data.len() / data_bytes.max(1)).max(64);
+    let pieces: Vec<(usize, &[&str])> = data
+        .chunks(per_piece)
+        .enumerate()
+        .map(|(k, chunk)| (from + k * per_piece, chunk))
+        .collect();
+    let sep = u8::try_from(separator).unwrap_or(b'\t');
+    let tallies = super::rows::parse_parallel(
+        &pieces,
+        |(_, chunk)| chunk.len(),
+        markers,
+        &mut times,
+        &mut positions,
+        |&(first, chunk), times, positions| {
+            let mut tally = Tally::default();
+            let mut row: Vec<&str> = Vec::with_capacity(2 + 3 * markers);
+            let mut rows = 0;
+            for (i, line) in chunk.iter().enumerate() {
+                let out = &mut positions[rows * markers..(rows + 1) * markers];
+                let parsed = match parse_line_plain(line, sep, to_mm, options, out) {
+                    Some(parsed) => parsed,
+                    None => parse_line(
+                        line,
+                        first + i + 1,
+                        separator,
+                        to_mm,
+                        options,
+                        &mut row,
+                        out,
+                    )?,
+                };
+                if let Line::Row {
+                    frame,
+                    time,
+                    shorter,
+                    wider,
+                } = parsed
+                {
+                    tally.count(frame, shorter, wider);
+                    times[rows] = time;
+                    rows += 1;
+                }
+            }
+            Ok::<_, ReadError>((rows, tally))
+        },
+    )?;
+    let tally = tallies.into_iter().fold(Tally::default(), Tally::then);
+    Ok(Rows::new(positions, times, tally, markers))
 }
 
 fn check_counts(header: &HeaderValues, markers: usize, frames: usize, warnings: &mut Vec<String>) {
@@ -435,4 +672,62 @@ mod tests {
         assert_eq!(rec.rate(), Hz(2.0));
         assert!(rec.meta.warnings.iter().any(|w| w.contains("DataRate")));
     }
+}
+
+/// Writes a recording as TRC (tab separated, millimetres, missing samples as empty
+/// cells, each coordinate as the shortest decimal that reads back to the same f32).
+pub fn write(recording: &Recording, out: &mut impl std::io::Write) -> std::io::Result<()> {
+    write_with_precision(recording, None, out)
+}
+
+/// [`write`] with `decimals` digits after the point, or the shortest exact decimal.
+pub fn write_with_precision(
+    recording: &Recording,
+    decimals: Option<usize>,
+    out: &mut impl std::io::Write,
+) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let frames = recording.frame_count();
+    let markers = recording.marker_count();
+    let rate = recording.rate().0;
+    let mut text = String::new();
+    let _ = writeln!(text, "PathFileType\t4\t(X/Y/Z)\tfuri.trc");
+    let _ = writeln!(
+        text,
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames"
+    );
+    let _ = writeln!(
+        text,
+        "{rate}\t{rate}\t{frames}\t{markers}\tmm\t{rate}\t1\t{frames}"
+    );
+    text.push_str("Frame#\tTime");
+    for label in recording.labels() {
+        let _ = write!(text, "\t{label}\t\t");
+    }
+    text.push_str("\n\t");
+    for m in 1..=markers {
+        let _ = write!(text, "\tX{m}\tY{m}\tZ{m}");
+    }
+    text.push_str("\n\n");
+    out.write_all(text.as_bytes())?;
+    for f in 0..frames {
+        text.clear();
+        let time = recording.rate().time_of(crate::units::Frame(f)).0;
+        let _ = write!(text, "{}\t{time:.6}", f + 1);
+        for p in recording.frame_points(crate::units::Frame(f)) {
+            if !p.is_finite() {
+                text.push_str("\t\t\t");
+                continue;
+            }
+            for v in [p.x, p.y, p.z] {
+                let _ = match decimals {
+                    Some(d) => write!(text, "\t{v:.d$}"),
+                    None => write!(text, "\t{v}"),
+                };
+            }
+        }
+        text.push('\n');
+        out.write_all(text.as_bytes())?;
+    }
+    Ok(())
 }
