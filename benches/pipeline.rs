@@ -1,5 +1,6 @@
 //! Benchmarks of everything but the kernel (benches/kernel.rs): reading each format,
-//! the angles, a whole session's analysis, and drawing the TUI.
+//! the angles, a whole session's analysis, and drawing the TUI. The readers of
+//! furi CSV and TRC run on rayon's pool: `RAYON_NUM_THREADS=1` measures one core.
 //!
 //! Workload: a synthetic 3 min, 120 Hz, 32-marker session and three 20 s references
 //! (`furi::synth`), as the speed issue specifies; the real C3D and TRC files of
@@ -8,7 +9,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use furi::analysis::{Options, analyze_prepared, prepare_recording};
 use furi::angles::AngleSeries;
-use furi::readers::{self, native_csv};
+use furi::readers::{self, native_csv, trc};
 use furi::recording::Recording;
 use furi::story::{Reference, Story, TrimSource};
 use furi::units::{Frame, FrameSpan, Hz, Seconds};
@@ -65,10 +66,26 @@ fn readers_bench(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(5));
-    let csv = csv_bytes(&session());
+    let session = session();
+    let csv = csv_bytes(&session);
     group.throughput(Throughput::Bytes(csv.len() as u64));
     group.bench_function("native_csv_3min_120hz", |b| {
         b.iter(|| native_csv::read(black_box(&csv)).unwrap())
+    });
+    // The reader before the fast one, which still defines the results (and reads
+    // the files the fast one hands over).
+    group.bench_function("native_csv_3min_120hz_csv_crate", |b| {
+        b.iter(|| native_csv::read_with_csv_crate(black_box(&csv)).unwrap())
+    });
+    let mut trc_bytes = Vec::new();
+    trc::write_with_precision(&session, Some(1), &mut trc_bytes).expect("writing to memory");
+    let options = readers::ReadOptions::default();
+    group.throughput(Throughput::Bytes(trc_bytes.len() as u64));
+    group.bench_function("trc_3min_120hz", |b| {
+        b.iter(|| trc::read(black_box(&trc_bytes), &options).unwrap())
+    });
+    group.bench_function("trc_3min_120hz_line_by_line", |b| {
+        b.iter(|| trc::read_line_by_line(black_box(&trc_bytes), &options).unwrap())
     });
     for (name, ext) in [
         ("nexus24_trial.c3d", "c3d"),

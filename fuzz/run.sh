@@ -19,7 +19,7 @@ seconds=${1:-600}
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    targets=(native_csv trc c3d motive_csv vicon_csv config prepare kernel)
+    targets=(native_csv trc c3d motive_csv vicon_csv qualisys_tsv bvh config prepare kernel)
 fi
 export RUSTC_BOOTSTRAP=1
 flags=(-O --debug-assertions --sanitizer none)

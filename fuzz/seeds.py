@@ -54,6 +54,13 @@ put("native_csv", "tiny.csv", "# comment\nframe,time,L_ASI_x,L_ASI_y,L_ASI_z,b_x
 for path in real_files(".trc"):
     put("trc", os.path.basename(path), head_lines(path, 30))
 
+# Qualisys TSV and BVH: the fixtures of tests/data (every layout), cut short.
+fixtures = os.path.join(root, "tests", "data")
+for name in sorted(os.listdir(os.path.join(fixtures, "qualisys"))):
+    put("qualisys_tsv", name, head_lines(os.path.join(fixtures, "qualisys", name), 16))
+for name in sorted(os.listdir(os.path.join(fixtures, "bvh"))):
+    put("bvh", name, head_lines(os.path.join(fixtures, "bvh", name), 170))
+
 # Vicon Nexus CSV.
 for path in real_files(".csv"):
     put("vicon_csv", os.path.basename(path), head_lines(path, 30))

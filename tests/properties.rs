@@ -23,12 +23,17 @@ fn cases(default: u32) -> u32 {
         .unwrap_or(default)
 }
 
-const EXTENSIONS: [&str; 4] = ["csv", "trc", "c3d", "txt"];
+const EXTENSIONS: [&str; 6] = ["csv", "trc", "c3d", "tsv", "bvh", "txt"];
 
 fn real(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data/real")
         .join(name)
+}
+
+/// A fixture of tests/data (QTM TSV and BVH written from the formats' documentation).
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
 /// Real files, each cut to a size a mutation test can go through quickly, with the
@@ -66,6 +71,11 @@ fn corpus() -> &'static [(Vec<u8>, &'static str)] {
                 "c3d",
             ),
             (motive_text().into_bytes(), "csv"),
+            (lines(&fixture("qualisys/qtm_frame_time_header.tsv"), 16), "tsv"),
+            (lines(&fixture("qualisys/qtm_types_per_frame.tsv"), 16), "tsv"),
+            (lines(&fixture("qualisys/qtm_coordinates_only.tsv"), 14), "tsv"),
+            (lines(&fixture("bvh/cmu_zyx.bvh"), 160), "bvh"),
+            (lines(&fixture("bvh/neuron_yxz_displacement.bvh"), 180), "bvh"),
         ]
     })
 }
@@ -151,19 +161,19 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: cases(256), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2048), ext in 0usize..5, zeros in any::<bool>()) {
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2048), ext in 0usize..7, zeros in any::<bool>()) {
         let ext = EXTENSIONS.get(ext).map(|e| e.to_string());
         check(readers::read_bytes_with(&bytes, ext, &ReadOptions { zeros_missing: zeros }));
     }
 
     #[test]
-    fn random_text_lines_never_panic(lines in proptest::collection::vec("[ -~\t]{0,60}", 0..20), ext in 0usize..4) {
+    fn random_text_lines_never_panic(lines in proptest::collection::vec("[ -~\t]{0,60}", 0..20), ext in 0usize..6) {
         let text = lines.join("\n");
         check(readers::read_bytes(text.as_bytes(), Some(EXTENSIONS[ext].to_string())));
     }
 
     #[test]
-    fn mutated_real_files_never_panic(file in 0usize..8, mutations in proptest::collection::vec(mutation(), 1..6), zeros in any::<bool>()) {
+    fn mutated_real_files_never_panic(file in 0usize..13, mutations in proptest::collection::vec(mutation(), 1..6), zeros in any::<bool>()) {
         let (original, ext) = &corpus()[file];
         let mut bytes = original.clone();
         for m in &mutations {
@@ -177,6 +187,42 @@ proptest! {
         check(readers::c3d::read(&bytes, &options));
         check(readers::motive_csv::read(&bytes, &options));
         check(readers::vicon_csv::read(&bytes, &options));
+        check(readers::qualisys_tsv::read(&bytes, &options));
+        check(readers::bvh::read(&bytes, &options));
+    }
+
+    /// Random recordings through furi's own writers and back: the TRC and C3D
+    /// writers keep every f32, and what the BVH writer makes of them reads again.
+    #[test]
+    fn random_recordings_survive_the_writers(
+        markers in 1usize..5,
+        frames in 2usize..20,
+        values in proptest::collection::vec(prop_oneof![4 => -5e3f32..5e3, 1 => Just(f32::NAN)], 60..300),
+    ) {
+        let positions: Vec<Vec3> = (0..markers * frames)
+            .map(|i| {
+                let v = |k: usize| values[(3 * i + k) % values.len()];
+                let p = Vec3::new(v(0), v(1), v(2));
+                if p.is_finite() { p } else { Vec3::NAN }
+            })
+            .collect();
+        let labels = (0..markers).map(|m| format!("m{m}")).collect();
+        let rec = Recording::new(Hz(120.0), labels, positions, SourceMeta::new(Format::NativeCsv)).unwrap();
+        let mut trc = Vec::new();
+        readers::trc::write(&rec, &mut trc).unwrap();
+        let mut c3d = Vec::new();
+        readers::c3d::write::write(&rec, &mut c3d).unwrap();
+        for (bytes, ext) in [(trc, "trc"), (c3d, "c3d")] {
+            let back = readers::read_bytes(&bytes, Some(ext.into())).unwrap();
+            prop_assert_eq!(back.labels(), rec.labels());
+            prop_assert_eq!(back.rate(), rec.rate());
+            for (a, b) in back.positions().iter().zip(rec.positions()) {
+                prop_assert!(a.is_nan() && b.is_nan() || a == b, "{}: {} against {}", ext, a, b);
+            }
+        }
+        let mut bvh = Vec::new();
+        readers::bvh::write_point_cloud(&rec, &mut bvh).unwrap();
+        check(readers::read_bytes(&bvh, Some("bvh".into())));
     }
 }
 
