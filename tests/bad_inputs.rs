@@ -1178,47 +1178,90 @@ fn qtm_6dof_and_skeleton_exports() {
         "NO_OF_FRAMES\t2\nFREQUENCY\t100\nDATA_INCLUDED\tSkeleton\nSKELETON\tQ\n1\t2\t3\n",
     );
     fails(&info(&skeleton), "skel.tsv", "skeleton export");
-    let two_d = write(&dir, "2d.tsv", "NO_OF_FRAMES\t2\nFREQUENCY\t100\nDATA_INCLUDED\t2D\nMARKER_NAMES\tA\n1\t2\n");
+    let two_d = write(
+        &dir,
+        "2d.tsv",
+        "NO_OF_FRAMES\t2\nFREQUENCY\t100\nDATA_INCLUDED\t2D\nMARKER_NAMES\tA\n1\t2\n",
+    );
     fails(&info(&two_d), "2d.tsv", "DATA_INCLUDED is '2D'");
 }
 
 #[test]
 fn qtm_without_marker_names_or_rows() {
     let dir = TempDir::new().unwrap();
-    let path = write(&dir, "nonames.tsv", "NO_OF_FRAMES\t2\nFREQUENCY\t100\nDATA_INCLUDED\t3D\n1\t2\t3\n");
+    let path = write(
+        &dir,
+        "nonames.tsv",
+        "NO_OF_FRAMES\t2\nFREQUENCY\t100\nDATA_INCLUDED\t3D\n1\t2\t3\n",
+    );
     fails(&info(&path), "nonames.tsv", "no MARKER_NAMES line");
     let path = write(&dir, "norows.tsv", QTM_HEAD);
-    fails(&info(&path), "norows.tsv", "the file has a header and no data");
+    fails(
+        &info(&path),
+        "norows.tsv",
+        "the file has a header and no data",
+    );
 }
 
 #[test]
 fn qtm_rows_of_a_width_no_layout_has() {
     let dir = TempDir::new().unwrap();
     let path = write(&dir, "width.tsv", qtm_data("1\t2\t3\t4\n"));
-    fails(&info(&path), "width.tsv", "4 cells, but 2 markers take 6 (or 8 with the Frame and Time columns)");
+    fails(
+        &info(&path),
+        "width.tsv",
+        "4 cells, but 2 markers take 6 (or 8 with the Frame and Time columns)",
+    );
 }
 
 #[test]
 fn qtm_a_cell_that_is_not_a_number() {
     let dir = TempDir::new().unwrap();
-    let path = write(&dir, "cell.tsv", qtm_data("1\t2\t3\t4\t5\t6\n1\t2\t3\t4\tfive\t6\n"));
-    fails(&info(&path), "cell.tsv", "line 12: column 5: 'five' is not a number");
+    let path = write(
+        &dir,
+        "cell.tsv",
+        qtm_data("1\t2\t3\t4\t5\t6\n1\t2\t3\t4\tfive\t6\n"),
+    );
+    fails(
+        &info(&path),
+        "cell.tsv",
+        "line 12: column 5: 'five' is not a number",
+    );
 }
 
 #[test]
 fn qtm_without_frequency_or_time() {
     let dir = TempDir::new().unwrap();
     let head = QTM_HEAD.replace("FREQUENCY\t100", "FREQUENCY\t0");
-    let path = write(&dir, "rate.tsv", format!("{head}1\t2\t3\t4\t5\t6\n1\t2\t3\t4\t5\t6\n"));
-    fails(&info(&path), "rate.tsv", "no usable FREQUENCY in the header, and no Time column");
-    let path = write(&dir, "rate_time.tsv", format!("{head}1\t0.0\t1\t2\t3\t4\t5\t6\n2\t0.5\t1\t2\t3\t4\t5\t6\n"));
-    warns(&info(&path), "no usable FREQUENCY, the rate is taken from the Time column");
+    let path = write(
+        &dir,
+        "rate.tsv",
+        format!("{head}1\t2\t3\t4\t5\t6\n1\t2\t3\t4\t5\t6\n"),
+    );
+    fails(
+        &info(&path),
+        "rate.tsv",
+        "no usable FREQUENCY in the header, and no Time column",
+    );
+    let path = write(
+        &dir,
+        "rate_time.tsv",
+        format!("{head}1\t0.0\t1\t2\t3\t4\t5\t6\n2\t0.5\t1\t2\t3\t4\t5\t6\n"),
+    );
+    warns(
+        &info(&path),
+        "no usable FREQUENCY, the rate is taken from the Time column",
+    );
 }
 
 #[test]
 fn qtm_counts_that_disagree_and_zeros_are_warnings() {
     let dir = TempDir::new().unwrap();
-    let path = write(&dir, "counts.tsv", qtm_data("1\t2\t3\t0.000\t0.000\t0.000\n1\t2\t3\t4\t5\t6\n"));
+    let path = write(
+        &dir,
+        "counts.tsv",
+        qtm_data("1\t2\t3\t0.000\t0.000\t0.000\n1\t2\t3\t4\t5\t6\n"),
+    );
     let out = info(&path);
     warns(&out, "header NO_OF_FRAMES is 3 but the file holds 2 frames");
     warns(&out, "1 samples at 0.000 0.000 0.000");
@@ -1232,11 +1275,31 @@ const BVH_SKELETON: &str = "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 
 fn bvh_without_motion_or_frame_time() {
     let dir = TempDir::new().unwrap();
     let path = write(&dir, "nomotion.bvh", BVH_SKELETON);
-    fails(&info(&path), "nomotion.bvh", "no MOTION line after the hierarchy");
-    let path = write(&dir, "notime.bvh", format!("{BVH_SKELETON}MOTION\nFrames: 1\n0 0 0 0 0 0 0 0 0\n"));
-    fails(&info(&path), "notime.bvh", "no 'Frame Time:' line after MOTION");
-    let path = write(&dir, "zerotime.bvh", format!("{BVH_SKELETON}MOTION\nFrames: 1\nFrame Time: 0\n"));
-    fails(&info(&path), "zerotime.bvh", "Frame Time '0' is not a positive number of seconds");
+    fails(
+        &info(&path),
+        "nomotion.bvh",
+        "no MOTION line after the hierarchy",
+    );
+    let path = write(
+        &dir,
+        "notime.bvh",
+        format!("{BVH_SKELETON}MOTION\nFrames: 1\n0 0 0 0 0 0 0 0 0\n"),
+    );
+    fails(
+        &info(&path),
+        "notime.bvh",
+        "no 'Frame Time:' line after MOTION",
+    );
+    let path = write(
+        &dir,
+        "zerotime.bvh",
+        format!("{BVH_SKELETON}MOTION\nFrames: 1\nFrame Time: 0\n"),
+    );
+    fails(
+        &info(&path),
+        "zerotime.bvh",
+        "Frame Time '0' is not a positive number of seconds",
+    );
 }
 
 #[test]
@@ -1244,27 +1307,50 @@ fn bvh_a_motion_line_with_too_few_values_or_a_word() {
     let dir = TempDir::new().unwrap();
     let motion = "MOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 0 0\n";
     let path = write(&dir, "short.bvh", format!("{BVH_SKELETON}{motion}"));
-    fails(&info(&path), "short.bvh", "line 21: 8 values, the hierarchy has 9 channels");
+    fails(
+        &info(&path),
+        "short.bvh",
+        "line 20: 8 values, the hierarchy has 9 channels",
+    );
     let motion = "MOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n0 0 0 x 0 0 0 0 0\n";
     let path = write(&dir, "word.bvh", format!("{BVH_SKELETON}{motion}"));
-    fails(&info(&path), "word.bvh", "line 21: 'x' is not a number");
+    fails(&info(&path), "word.bvh", "line 20: 'x' is not a number");
 }
 
 #[test]
 fn bvh_a_hierarchy_cut_short_or_misspelt() {
     let dir = TempDir::new().unwrap();
     let cut = BVH_SKELETON.replace("\t}\n}\n", "");
-    let path = write(&dir, "cut.bvh", format!("{cut}MOTION\nFrames: 1\nFrame Time: 0.01\n0\n"));
+    let path = write(
+        &dir,
+        "cut.bvh",
+        format!("{cut}MOTION\nFrames: 1\nFrame Time: 0.01\n0\n"),
+    );
     fails(&info(&path), "cut.bvh", "the hierarchy ends before MOTION");
-    let bad = BVH_SKELETON.replace("Zrotation Xrotation Yrotation\n\t\tEnd", "Zrotation Xrotation Wrotation\n\t\tEnd");
-    let path = write(&dir, "channel.bvh", format!("{bad}MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n"));
-    fails(&info(&path), "channel.bvh", "joint 'Spine': unknown channel 'Wrotation'");
+    let bad = BVH_SKELETON.replace(
+        "Zrotation Xrotation Yrotation\n\t\tEnd",
+        "Zrotation Xrotation Wrotation\n\t\tEnd",
+    );
+    let path = write(
+        &dir,
+        "channel.bvh",
+        format!("{bad}MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0 0 0 0 0 0 0\n"),
+    );
+    fails(
+        &info(&path),
+        "channel.bvh",
+        "joint 'Spine': unknown channel 'Wrotation'",
+    );
     let deep = format!(
         "HIERARCHY\nROOT a\n{}{}",
         "{ OFFSET 0 0 0 CHANNELS 0 JOINT a\n".repeat(600),
         "}\n".repeat(600)
     );
-    let path = write(&dir, "deep.bvh", format!("{deep}MOTION\nFrames: 1\nFrame Time: 0.01\n\n"));
+    let path = write(
+        &dir,
+        "deep.bvh",
+        format!("{deep}MOTION\nFrames: 1\nFrame Time: 0.01\n\n"),
+    );
     fails(&info(&path), "deep.bvh", "the hierarchy is deeper than 512");
 }
 

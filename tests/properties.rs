@@ -33,7 +33,9 @@ fn real(name: &str) -> PathBuf {
 
 /// A fixture of tests/data (QTM TSV and BVH written from the formats' documentation).
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 /// Real files, each cut to a size a mutation test can go through quickly, with the
@@ -71,11 +73,23 @@ fn corpus() -> &'static [(Vec<u8>, &'static str)] {
                 "c3d",
             ),
             (motive_text().into_bytes(), "csv"),
-            (lines(&fixture("qualisys/qtm_frame_time_header.tsv"), 16), "tsv"),
-            (lines(&fixture("qualisys/qtm_types_per_frame.tsv"), 16), "tsv"),
-            (lines(&fixture("qualisys/qtm_coordinates_only.tsv"), 14), "tsv"),
+            (
+                lines(&fixture("qualisys/qtm_frame_time_header.tsv"), 16),
+                "tsv",
+            ),
+            (
+                lines(&fixture("qualisys/qtm_types_per_frame.tsv"), 16),
+                "tsv",
+            ),
+            (
+                lines(&fixture("qualisys/qtm_coordinates_only.tsv"), 14),
+                "tsv",
+            ),
             (lines(&fixture("bvh/cmu_zyx.bvh"), 160), "bvh"),
-            (lines(&fixture("bvh/neuron_yxz_displacement.bvh"), 180), "bvh"),
+            (
+                lines(&fixture("bvh/neuron_yxz_displacement.bvh"), 180),
+                "bvh",
+            ),
         ]
     })
 }

@@ -26,8 +26,91 @@ const POWERS: [f64; 23] = [
 /// value and the number of bytes it took, or `None` when the text is not of that
 /// form within its first bytes or has too many digits to be exact here. What
 /// follows the number is the caller's business (a separator, the line's end).
-#[inline]
+#[inline(always)]
 pub fn parse_f64_prefix(bytes: &[u8]) -> Option<(f64, usize)> {
+    if bytes.len() >= SWAR_BYTES
+        && let Some(parsed) = parse_swar(bytes)
+    {
+        return Some(parsed);
+    }
+    parse_scalar(bytes)
+}
+
+/// What [`parse_swar`] may read: a sign, 8 bytes of integer part, the point and 8
+/// bytes of fraction.
+const SWAR_BYTES: usize = 18;
+
+/// 10^0 ..= 10^7 as integers.
+const POWERS_U64: [u64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000];
+
+/// [`parse_scalar`] without a branch that depends on the digits: the integer and
+/// the fraction (up to 7 digits each) are found and converted 8 bytes at a time in a
+/// 64-bit register (SWAR), so that numbers of varying length do not mispredict.
+/// `None` for anything else, left to the scalar loop.
+#[inline(always)]
+fn parse_swar(bytes: &[u8]) -> Option<(f64, usize)> {
+    let negative = bytes[0] == b'-';
+    let start = usize::from(negative);
+    let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap_or([0; 8]));
+    let int_word = word(start);
+    let int_digits = digit_run(int_word);
+    if int_digits == 0 || int_digits == 8 {
+        return None;
+    }
+    let int = digits_value(int_word, int_digits);
+    let after = start + int_digits;
+    let (mantissa, decimals, used) = if bytes[after] == b'.' {
+        let frac_word = word(after + 1);
+        let frac_digits = digit_run(frac_word);
+        if frac_digits == 0 || frac_digits == 8 {
+            return None;
+        }
+        (
+            int * POWERS_U64[frac_digits] + digits_value(frac_word, frac_digits),
+            frac_digits,
+            after + 1 + frac_digits,
+        )
+    } else {
+        (int, 0, after)
+    };
+    // At most 14 digits: below 2^53, and 10^7 at most: both exact.
+    let value = mantissa as f64 / POWERS[decimals];
+    Some((
+        f64::from_bits(value.to_bits() | (u64::from(negative) << 63)),
+        used,
+    ))
+}
+
+/// How many of a word's bytes, from its first (lowest), are ASCII digits (8: all).
+#[inline(always)]
+fn digit_run(word: u64) -> usize {
+    const THREES: u64 = 0x3030_3030_3030_3030;
+    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    // A digit has high nibble 3 and stays in it when 6 is added; a carry out of a
+    // byte only reaches bytes after the first that is no digit.
+    let high = word & HIGH;
+    let plus_six = word.wrapping_add(0x0606_0606_0606_0606) & HIGH;
+    let off = (high ^ THREES) | (plus_six ^ THREES);
+    let marks = (off | (off << 1) | (off << 2) | (off << 3)) & 0x8080_8080_8080_8080;
+    (marks.trailing_zeros() / 8) as usize
+}
+
+/// The value of a word's first `digits` bytes (1 to 7 ASCII digits, the first the
+/// most significant), by Lemire's eight-digit multiplication.
+#[inline(always)]
+fn digits_value(word: u64, digits: usize) -> u64 {
+    let values = word.wrapping_sub(0x3030_3030_3030_3030) & ((1u64 << (8 * digits)) - 1);
+    // Leading zeros in front: the digits move to the word's last bytes.
+    let v = values << (8 * (8 - digits));
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let low = (v & 0x0000_00FF_0000_00FF).wrapping_mul(0x000F_4240_0000_0064);
+    let high = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(0x0000_2710_0000_0001);
+    low.wrapping_add(high) >> 32
+}
+
+/// The plain decimal parser, a byte at a time.
+#[inline]
+fn parse_scalar(bytes: &[u8]) -> Option<(f64, usize)> {
     let mut i = 0;
     let negative = bytes.first() == Some(&b'-');
     if negative {
@@ -129,6 +212,41 @@ mod tests {
                 assert_eq!(v32.to_bits(), reference.to_bits(), "{text}");
             }
         }
+    }
+
+    #[test]
+    fn the_word_at_a_time_parser_agrees_with_the_byte_at_a_time_one() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let alphabet = b"0123456789.-,e+ \t\n/:";
+        for _ in 0..300_000 {
+            let len = (next() % 20) as usize;
+            let mut text: Vec<u8> = (0..len)
+                .map(|_| {
+                    let r = next();
+                    if r % 3 == 0 {
+                        alphabet[(r >> 8) as usize % alphabet.len()]
+                    } else {
+                        b'0' + (r >> 8) as u8 % 10
+                    }
+                })
+                .collect();
+            text.extend_from_slice(b",0.5,-12.25,7,\n");
+            assert_eq!(
+                parse_f64_prefix(&text).map(|(v, n)| (v.to_bits(), n)),
+                parse_scalar(&text).map(|(v, n)| (v.to_bits(), n)),
+                "{}",
+                String::from_utf8_lossy(&text)
+            );
+        }
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234.5,x")), 4);
+        assert_eq!(digits_value(u64::from_le_bytes(*b"1234.5,x"), 4), 1234);
+        assert_eq!(digits_value(u64::from_le_bytes(*b"9876543,"), 7), 9_876_543);
     }
 
     #[test]

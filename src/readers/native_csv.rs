@@ -183,32 +183,32 @@ pub fn read_with_csv_crate(bytes: &[u8]) -> Result<Recording, ReadError> {
     read_from_sized(bytes, bytes.len() as u64)
 }
 
-/// How much of a stream the fast reader parses at a time.
+/// How much of a stream the fast reader parses at a time (while it reads the next
+/// as much into a second buffer).
 const STREAM_CHUNK: usize = 256 * 1024;
 
+/// Appends up to a chunk of `source` to `buffer`; whether the stream has ended.
+fn fill(source: &mut impl std::io::Read, buffer: &mut Vec<u8>) -> Result<bool, ReadError> {
+    use std::io::Read;
+    let got = source.take(STREAM_CHUNK as u64).read_to_end(buffer)?;
+    Ok(got == 0)
+}
+
 /// Reads native CSV from a stream of about `size_hint` bytes with the fast reader,
-/// a chunk at a time; `Ok(None)` when the file is one for the csv-crate reader
-/// (read it again from the start with [`read_from_sized`]).
+/// a chunk at a time, each chunk parsed while the next is read; `Ok(None)` when the
+/// file is one for the csv-crate reader (read it again from the start with
+/// [`read_from_sized`]).
 pub fn read_stream_fast(
-    mut source: impl std::io::Read,
+    mut source: impl std::io::Read + Send,
     size_hint: u64,
 ) -> Result<Option<Recording>, ReadError> {
-    use std::io::Read;
     let mut buffer: Vec<u8> = Vec::with_capacity(2 * STREAM_CHUNK);
     let mut at_end = false;
-    let mut fill = |buffer: &mut Vec<u8>, at_end: &mut bool| -> Result<(), ReadError> {
-        let want = (2 * STREAM_CHUNK)
-            .saturating_sub(buffer.len())
-            .max(STREAM_CHUNK);
-        let got = (&mut source).take(want as u64).read_to_end(buffer)?;
-        *at_end = got == 0;
-        Ok(())
-    };
     let layout = loop {
         match fast::find_header(&buffer) {
             Ok(Some(layout)) => break layout,
-            Ok(None) if !at_end && buffer.len() < 16 * STREAM_CHUNK => {
-                fill(&mut buffer, &mut at_end)?
+            Ok(None) if !at_end && buffer.len() < 64 * STREAM_CHUNK => {
+                at_end = fill(&mut source, &mut buffer)?
             }
             _ => return Ok(None),
         }
@@ -218,9 +218,10 @@ pub fn read_stream_fast(
     let most_samples = usize::try_from(size_hint / 6).unwrap_or(0);
     let mut times = Vec::new();
     let mut positions = Vec::with_capacity(most_samples);
+    let mut next: Vec<u8> = Vec::with_capacity(2 * STREAM_CHUNK);
     loop {
         if !at_end && buffer.len() < STREAM_CHUNK {
-            fill(&mut buffer, &mut at_end)?;
+            at_end = fill(&mut source, &mut buffer)?;
             continue;
         }
         let whole = if at_end {
@@ -230,16 +231,30 @@ pub fn read_stream_fast(
                 Some(i) => i + 1,
                 // A line longer than the buffer: read on until it ends.
                 None => {
-                    fill(&mut buffer, &mut at_end)?;
+                    at_end = fill(&mut source, &mut buffer)?;
                     continue;
                 }
             }
         };
-        if fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions).is_err() {
+        next.clear();
+        next.extend_from_slice(&buffer[whole..]);
+        let (parsed, read) = rayon::join(
+            || fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions),
+            || {
+                if at_end {
+                    Ok(true)
+                } else {
+                    fill(&mut source, &mut next)
+                }
+            },
+        );
+        if parsed.is_err() {
             return Ok(None);
         }
-        buffer.drain(..whole);
-        if at_end {
+        let was_at_end = at_end;
+        at_end = read?;
+        std::mem::swap(&mut buffer, &mut next);
+        if was_at_end {
             break;
         }
     }

@@ -7,9 +7,15 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// Bytes per piece: large enough that a piece costs far more than handing it to a
-/// thread, small enough that two cores share a file evenly.
+/// Most bytes per piece: large enough that a piece costs far more than handing it
+/// to a thread, small enough that two cores share a file evenly.
 pub const PIECE_BYTES: usize = 256 * 1024;
+
+/// The piece size for `len` bytes: at most [`PIECE_BYTES`], and small enough that
+/// every thread of the pool gets two pieces or more (a chunk of a stream too).
+pub fn piece_bytes(len: usize) -> usize {
+    (len / (2 * rayon::current_num_threads()).max(1)).clamp(16 * 1024, PIECE_BYTES)
+}
 
 /// Cuts `data` into pieces of whole lines of about `target` bytes (the last piece
 /// may end without a line break).

@@ -444,7 +444,8 @@ fn read_rows_parallel(
     let data = lines.get(from..).unwrap_or(&[]);
     let (mut positions, mut times) = reserve_for(data, markers);
     let data_bytes: usize = data.iter().map(|l| l.len() + 1).sum();
-    let per_piece = (super::rows::PIECE_BYTES * data.len() / data_bytes.max(1)).max(64);
+    let piece_bytes = super::rows::piece_bytes(data_bytes);
+    let per_piece = (piece_bytes * data.len() / data_bytes.max(1)).max(64);
     let pieces: Vec<(usize, &[&str])> = data
         .chunks(per_piece)
         .enumerate()

@@ -65,7 +65,7 @@ pub fn parse_data(
     times: &mut Vec<f64>,
     positions: &mut Vec<Vec3>,
 ) -> Result<(), Unusual> {
-    let pieces = rows::pieces(data, rows::PIECE_BYTES);
+    let pieces = rows::pieces(data, rows::piece_bytes(data.len()));
     let markers = header.labels.len();
     rows::parse_parallel(
         &pieces,
@@ -133,7 +133,7 @@ fn parse_row(line: &[u8], has_frame: bool, row: &mut [Vec3]) -> Option<f64> {
 
 /// The cell at the start of `rest`, moving past it and its comma; the last cell of
 /// a row must end the line. NaN for a missing sample.
-#[inline]
+#[inline(always)]
 fn cell(rest: &mut &[u8], last: bool) -> Option<f64> {
     let bytes = *rest;
     let (value, used) = match decimal::parse_f64_prefix(bytes) {
@@ -158,7 +158,7 @@ fn cell(rest: &mut &[u8], last: bool) -> Option<f64> {
     Some(value)
 }
 
-#[inline]
+#[inline(always)]
 fn ends_cell(bytes: &[u8], used: usize, last: bool) -> bool {
     if last {
         used == bytes.len()
