@@ -183,9 +183,11 @@ pub fn read_with_csv_crate(bytes: &[u8]) -> Result<Recording, ReadError> {
     read_from_sized(bytes, bytes.len() as u64)
 }
 
-/// How much of a stream the fast reader parses at a time (while it reads the next
-/// as much into a second buffer).
-const STREAM_CHUNK: usize = 256 * 1024;
+/// How much of a stream the fast reader parses at a time: the csv-crate reader's
+/// buffer size, so that reading holds no more memory than it did (a second buffer,
+/// to read the next chunk while one is parsed, measured 0.3 MiB more at the peak of
+/// `furi analyze` for no time to speak of).
+const STREAM_CHUNK: usize = 64 * 1024;
 
 /// Appends up to a chunk of `source` to `buffer`; whether the stream has ended.
 fn fill(source: &mut impl std::io::Read, buffer: &mut Vec<u8>) -> Result<bool, ReadError> {
@@ -195,14 +197,14 @@ fn fill(source: &mut impl std::io::Read, buffer: &mut Vec<u8>) -> Result<bool, R
 }
 
 /// Reads native CSV from a stream of about `size_hint` bytes with the fast reader,
-/// a chunk at a time, each chunk parsed while the next is read; `Ok(None)` when the
+/// a chunk at a time (its rows on every core); `Ok(None)` when the
 /// file is one for the csv-crate reader (read it again from the start with
 /// [`read_from_sized`]).
 pub fn read_stream_fast(
-    mut source: impl std::io::Read + Send,
+    mut source: impl std::io::Read,
     size_hint: u64,
 ) -> Result<Option<Recording>, ReadError> {
-    let mut buffer: Vec<u8> = Vec::with_capacity(2 * STREAM_CHUNK);
+    let mut buffer: Vec<u8> = Vec::with_capacity(STREAM_CHUNK + 4096);
     let mut at_end = false;
     let layout = loop {
         match fast::find_header(&buffer) {
@@ -218,7 +220,6 @@ pub fn read_stream_fast(
     let most_samples = usize::try_from(size_hint / 6).unwrap_or(0);
     let mut times = Vec::new();
     let mut positions = Vec::with_capacity(most_samples);
-    let mut next: Vec<u8> = Vec::with_capacity(2 * STREAM_CHUNK);
     loop {
         if !at_end && buffer.len() < STREAM_CHUNK {
             at_end = fill(&mut source, &mut buffer)?;
@@ -236,25 +237,11 @@ pub fn read_stream_fast(
                 }
             }
         };
-        next.clear();
-        next.extend_from_slice(&buffer[whole..]);
-        let (parsed, read) = rayon::join(
-            || fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions),
-            || {
-                if at_end {
-                    Ok(true)
-                } else {
-                    fill(&mut source, &mut next)
-                }
-            },
-        );
-        if parsed.is_err() {
+        if fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions).is_err() {
             return Ok(None);
         }
-        let was_at_end = at_end;
-        at_end = read?;
-        std::mem::swap(&mut buffer, &mut next);
-        if was_at_end {
+        buffer.drain(..whole);
+        if at_end {
             break;
         }
     }
