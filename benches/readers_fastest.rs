@@ -15,6 +15,9 @@ use std::time::{Duration, Instant};
 
 const RUNS: usize = 30;
 
+/// A reader to time: its name, the bytes it reads, and the reading.
+type Case<'a> = (&'static str, usize, Box<dyn Fn() + 'a>);
+
 /// The CPU time this process has used, all its threads together: what a run costs
 /// whatever the other jobs on the machine take of its wall time.
 fn process_cpu_time() -> Duration {
@@ -54,7 +57,7 @@ fn main() {
         csv.len(),
         trc_bytes.len()
     );
-    let cases: [(&str, usize, Box<dyn Fn()>); 4] = [
+    let cases: [Case; 4] = [
         (
             "native_csv",
             csv.len(),

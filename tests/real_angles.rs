@@ -401,7 +401,7 @@ fn upper_body_nexus_trial_names_the_missing_labels_in_one_short_line() {
     assert_eq!(info["marker_set"], Value::Null);
     assert!(
         ok_stdout(&["info", path])
-            .contains("marker set  none: no preset (paper32, plug-in-gait, cmu41) fits the labels")
+            .contains("marker set  none: no preset (paper32, plug-in-gait, cmu41, bvh-xsens, bvh-rokoko, bvh-neuron, bvh) fits the labels")
     );
 }
 

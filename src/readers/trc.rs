@@ -512,6 +512,64 @@ fn check_counts(header: &HeaderValues, markers: usize, frames: usize, warnings: 
     }
 }
 
+/// Writes a recording as TRC (tab separated, millimetres, missing samples as empty
+/// cells, each coordinate as the shortest decimal that reads back to the same f32).
+pub fn write(recording: &Recording, out: &mut impl std::io::Write) -> std::io::Result<()> {
+    write_with_precision(recording, None, out)
+}
+
+/// [`write`] with `decimals` digits after the point, or the shortest exact decimal.
+pub fn write_with_precision(
+    recording: &Recording,
+    decimals: Option<usize>,
+    out: &mut impl std::io::Write,
+) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let frames = recording.frame_count();
+    let markers = recording.marker_count();
+    let rate = recording.rate().0;
+    let mut text = String::new();
+    let _ = writeln!(text, "PathFileType\t4\t(X/Y/Z)\tfuri.trc");
+    let _ = writeln!(
+        text,
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames"
+    );
+    let _ = writeln!(
+        text,
+        "{rate}\t{rate}\t{frames}\t{markers}\tmm\t{rate}\t1\t{frames}"
+    );
+    text.push_str("Frame#\tTime");
+    for label in recording.labels() {
+        let _ = write!(text, "\t{label}\t\t");
+    }
+    text.push_str("\n\t");
+    for m in 1..=markers {
+        let _ = write!(text, "\tX{m}\tY{m}\tZ{m}");
+    }
+    text.push_str("\n\n");
+    out.write_all(text.as_bytes())?;
+    for f in 0..frames {
+        text.clear();
+        let time = recording.rate().time_of(crate::units::Frame(f)).0;
+        let _ = write!(text, "{}\t{time:.6}", f + 1);
+        for p in recording.frame_points(crate::units::Frame(f)) {
+            if !p.is_finite() {
+                text.push_str("\t\t\t");
+                continue;
+            }
+            for v in [p.x, p.y, p.z] {
+                let _ = match decimals {
+                    Some(d) => write!(text, "\t{v:.d$}"),
+                    None => write!(text, "\t{v}"),
+                };
+            }
+        }
+        text.push('\n');
+        out.write_all(text.as_bytes())?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -673,62 +731,4 @@ mod tests {
         assert_eq!(rec.rate(), Hz(2.0));
         assert!(rec.meta.warnings.iter().any(|w| w.contains("DataRate")));
     }
-}
-
-/// Writes a recording as TRC (tab separated, millimetres, missing samples as empty
-/// cells, each coordinate as the shortest decimal that reads back to the same f32).
-pub fn write(recording: &Recording, out: &mut impl std::io::Write) -> std::io::Result<()> {
-    write_with_precision(recording, None, out)
-}
-
-/// [`write`] with `decimals` digits after the point, or the shortest exact decimal.
-pub fn write_with_precision(
-    recording: &Recording,
-    decimals: Option<usize>,
-    out: &mut impl std::io::Write,
-) -> std::io::Result<()> {
-    use std::fmt::Write as _;
-    let frames = recording.frame_count();
-    let markers = recording.marker_count();
-    let rate = recording.rate().0;
-    let mut text = String::new();
-    let _ = writeln!(text, "PathFileType\t4\t(X/Y/Z)\tfuri.trc");
-    let _ = writeln!(
-        text,
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames"
-    );
-    let _ = writeln!(
-        text,
-        "{rate}\t{rate}\t{frames}\t{markers}\tmm\t{rate}\t1\t{frames}"
-    );
-    text.push_str("Frame#\tTime");
-    for label in recording.labels() {
-        let _ = write!(text, "\t{label}\t\t");
-    }
-    text.push_str("\n\t");
-    for m in 1..=markers {
-        let _ = write!(text, "\tX{m}\tY{m}\tZ{m}");
-    }
-    text.push_str("\n\n");
-    out.write_all(text.as_bytes())?;
-    for f in 0..frames {
-        text.clear();
-        let time = recording.rate().time_of(crate::units::Frame(f)).0;
-        let _ = write!(text, "{}\t{time:.6}", f + 1);
-        for p in recording.frame_points(crate::units::Frame(f)) {
-            if !p.is_finite() {
-                text.push_str("\t\t\t");
-                continue;
-            }
-            for v in [p.x, p.y, p.z] {
-                let _ = match decimals {
-                    Some(d) => write!(text, "\t{v:.d$}"),
-                    None => write!(text, "\t{v}"),
-                };
-            }
-        }
-        text.push('\n');
-        out.write_all(text.as_bytes())?;
-    }
-    Ok(())
 }
