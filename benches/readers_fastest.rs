@@ -3,7 +3,7 @@
 //! as TRC, in memory: the fast readers on rayon's pool (`RAYON_NUM_THREADS=1` for
 //! one core) and the readers before them, in turn in the same run.
 //!
-//! `cargo bench --bench readers_fastest`. Each figure is given as wall time and
+//! `cargo bench --bench readers_fastest` (or `-- trc` for some readers only). Each figure is given as wall time and
 //! as the process's CPU time (all threads): bytes per CPU second is the throughput
 //! per core, which other jobs on a shared machine do not change. On a machine shared with other jobs the
 //! fastest of many runs is what the code itself can do (see `kernel_fastest`).
@@ -87,7 +87,15 @@ fn main() {
             }),
         ),
     ];
+    // (cargo bench passes `--bench`; other words choose the readers by name.)
+    let chosen: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     for (name, bytes, run) in &cases {
+        if !chosen.is_empty() && !chosen.iter().any(|c| name.contains(c.as_str())) {
+            continue;
+        }
         let (wall, cpu) = fastest(run);
         let rate = |d: Duration| *bytes as f64 / d.as_secs_f64() / 1e9;
         println!(

@@ -28,6 +28,46 @@ const POWERS: [f64; 23] = [
 /// follows the number is the caller's business (a separator, the line's end).
 #[inline(always)]
 pub fn parse_f64_prefix(bytes: &[u8]) -> Option<(f64, usize)> {
+    parse_parts_prefix(bytes).map(|(parts, used)| (parts.value(), used))
+}
+
+/// A decimal as its digits and point, before the division that makes it a number:
+/// a row's cells are found first and divided after, in a loop of their own, so that
+/// no cell's scan waits behind the previous cell's division.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Parts {
+    mantissa: u64,
+    /// Digits after the point; [`Parts::EXACT`] when `mantissa` holds a value's bits.
+    decimals: u8,
+    negative: bool,
+}
+
+impl Parts {
+    const EXACT: u8 = u8::MAX;
+
+    /// A value found some other way, kept as it is.
+    pub fn exact(value: f64) -> Parts {
+        Parts {
+            mantissa: value.to_bits(),
+            decimals: Self::EXACT,
+            negative: false,
+        }
+    }
+
+    /// The correctly rounded f64 (see the module comment).
+    #[inline(always)]
+    pub fn value(self) -> f64 {
+        if self.decimals == Self::EXACT {
+            return f64::from_bits(self.mantissa);
+        }
+        let value = self.mantissa as f64 / POWERS[usize::from(self.decimals).min(22)];
+        f64::from_bits(value.to_bits() | (u64::from(self.negative) << 63))
+    }
+}
+
+/// [`parse_f64_prefix`] up to the division.
+#[inline(always)]
+pub fn parse_parts_prefix(bytes: &[u8]) -> Option<(Parts, usize)> {
     if bytes.len() >= SWAR_BYTES
         && let Some(parsed) = parse_swar(bytes)
     {
@@ -48,7 +88,7 @@ const POWERS_U64: [u64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_
 /// 64-bit register (SWAR), so that numbers of varying length do not mispredict.
 /// `None` for anything else, left to the scalar loop.
 #[inline(always)]
-fn parse_swar(bytes: &[u8]) -> Option<(f64, usize)> {
+fn parse_swar(bytes: &[u8]) -> Option<(Parts, usize)> {
     let negative = bytes[0] == b'-';
     let start = usize::from(negative);
     let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap_or([0; 8]));
@@ -74,11 +114,12 @@ fn parse_swar(bytes: &[u8]) -> Option<(f64, usize)> {
         (int, 0, after)
     };
     // At most 14 digits: below 2^53, and 10^7 at most: both exact.
-    let value = mantissa as f64 / POWERS[decimals];
-    Some((
-        f64::from_bits(value.to_bits() | (u64::from(negative) << 63)),
-        used,
-    ))
+    let parts = Parts {
+        mantissa,
+        decimals: decimals as u8,
+        negative,
+    };
+    Some((parts, used))
 }
 
 /// How many of a word's bytes, from its first (lowest), are ASCII digits (8: all).
@@ -110,7 +151,7 @@ fn digits_value(word: u64, digits: usize) -> u64 {
 
 /// The plain decimal parser, a byte at a time.
 #[inline]
-fn parse_scalar(bytes: &[u8]) -> Option<(f64, usize)> {
+fn parse_scalar(bytes: &[u8]) -> Option<(Parts, usize)> {
     let mut i = 0;
     let negative = bytes.first() == Some(&b'-');
     if negative {
@@ -151,8 +192,12 @@ fn parse_scalar(bytes: &[u8]) -> Option<(f64, usize)> {
     if int_digits + decimals > 19 || mantissa > (1u64 << 53) || decimals > 22 {
         return None;
     }
-    let value = mantissa as f64 / POWERS[decimals];
-    Some((if negative { -value } else { value }, i))
+    let parts = Parts {
+        mantissa,
+        decimals: decimals as u8,
+        negative,
+    };
+    Some((parts, i))
 }
 
 /// [`parse_f64_prefix`] rounded to f32 with the bits of a correctly rounded f32
@@ -239,7 +284,7 @@ mod tests {
             text.extend_from_slice(b",0.5,-12.25,7,\n");
             assert_eq!(
                 parse_f64_prefix(&text).map(|(v, n)| (v.to_bits(), n)),
-                parse_scalar(&text).map(|(v, n)| (v.to_bits(), n)),
+                parse_scalar(&text).map(|(p, n)| (p.value().to_bits(), n)),
                 "{}",
                 String::from_utf8_lossy(&text)
             );

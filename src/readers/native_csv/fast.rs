@@ -9,7 +9,8 @@
 //! format's definition; so every error message stays the one it was.
 
 use super::{Header, parse_cell, parse_header};
-use crate::readers::{decimal, rows};
+use crate::readers::decimal::{self, Parts};
+use crate::readers::rows;
 use glam::Vec3;
 
 /// The file is not one the fast reader is sure to read as the csv-crate reader
@@ -86,12 +87,13 @@ fn parse_piece(
     positions: &mut [Vec3],
 ) -> Result<(usize, ()), Unusual> {
     let mut rows = 0;
+    let mut cells = vec![Parts::default(); 1 + 3 * markers];
     for line in rows::lines(piece) {
         if line.is_empty() || line[0] == b'#' {
             continue;
         }
         let row = &mut positions[rows * markers..(rows + 1) * markers];
-        match parse_row(line, has_frame, row) {
+        match parse_row(line, has_frame, &mut cells, row) {
             Some(time) if !time.is_nan() => {
                 times[rows] = time;
                 rows += 1;
@@ -104,9 +106,10 @@ fn parse_piece(
 }
 
 /// One data row: its time, and its samples into `row`; `None` where the fast
-/// reader cannot be sure.
+/// reader cannot be sure. The cells are found first (into `cells`, one for the
+/// time and three a sample), then turned into numbers.
 #[inline]
-fn parse_row(line: &[u8], has_frame: bool, row: &mut [Vec3]) -> Option<f64> {
+fn parse_row(line: &[u8], has_frame: bool, cells: &mut [Parts], row: &mut [Vec3]) -> Option<f64> {
     let mut rest = line;
     if has_frame {
         // The csv-crate reader never parses the frame cell, only checks that the row
@@ -120,24 +123,27 @@ fn parse_row(line: &[u8], has_frame: bool, row: &mut [Vec3]) -> Option<f64> {
         }
         rest = &rest[end + 1..];
     }
-    let time = cell(&mut rest, row.is_empty())?;
-    let last = row.len().saturating_sub(1);
-    for (m, sample) in row.iter_mut().enumerate() {
-        let x = cell(&mut rest, false)? as f32;
-        let y = cell(&mut rest, false)? as f32;
-        let z = cell(&mut rest, m == last)? as f32;
-        *sample = Vec3::new(x, y, z);
+    let last = cells.len() - 1;
+    for (k, parts) in cells.iter_mut().enumerate() {
+        *parts = cell(&mut rest, k == last)?;
     }
-    Some(time)
+    for (sample, xyz) in row.iter_mut().zip(cells[1..].chunks_exact(3)) {
+        *sample = Vec3::new(
+            xyz[0].value() as f32,
+            xyz[1].value() as f32,
+            xyz[2].value() as f32,
+        );
+    }
+    Some(cells[0].value())
 }
 
 /// The cell at the start of `rest`, moving past it and its comma; the last cell of
 /// a row must end the line. NaN for a missing sample.
 #[inline(always)]
-fn cell(rest: &mut &[u8], last: bool) -> Option<f64> {
+fn cell(rest: &mut &[u8], last: bool) -> Option<Parts> {
     let bytes = *rest;
-    let (value, used) = match decimal::parse_f64_prefix(bytes) {
-        Some((value, used)) if ends_cell(bytes, used, last) => (value, used),
+    let (parts, used) = match decimal::parse_parts_prefix(bytes) {
+        Some((parts, used)) if ends_cell(bytes, used, last) => (parts, used),
         _ => {
             let end = if last {
                 if memchr::memchr(b',', bytes).is_some() {
@@ -147,7 +153,7 @@ fn cell(rest: &mut &[u8], last: bool) -> Option<f64> {
             } else {
                 memchr::memchr(b',', bytes)?
             };
-            (parse_cell(&bytes[..end], 0, 0).ok()?, end)
+            (Parts::exact(parse_cell(&bytes[..end], 0, 0).ok()?), end)
         }
     };
     *rest = if last {
@@ -155,7 +161,7 @@ fn cell(rest: &mut &[u8], last: bool) -> Option<f64> {
     } else {
         &bytes[used + 1..]
     };
-    Some(value)
+    Some(parts)
 }
 
 #[inline(always)]
