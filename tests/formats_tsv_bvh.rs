@@ -450,3 +450,18 @@ fn the_watcher_and_teacher_folders_take_tsv_and_bvh() {
         );
     }
 }
+
+#[test]
+fn tsv_and_bvh_are_detected_by_content_whatever_their_name() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, format) in [
+        (TSV_VARIANTS[0], Format::QualisysTsv),
+        (TSV_VARIANTS[3], Format::QualisysTsv),
+        (BVH[1].0, Format::Bvh),
+    ] {
+        let copy = dir.path().join("renamed.csv");
+        std::fs::copy(data(name), &copy).unwrap();
+        let rec = readers::read_path(&copy).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(rec.meta.format, format, "{name}");
+    }
+}
