@@ -1,6 +1,6 @@
 use clap::{Args, ValueEnum};
 use furi::error::Error;
-use furi::readers::{self, ReadOptions, native_csv};
+use furi::readers::{self, ReadOptions, c3d, native_csv, trc};
 use furi::recording::Recording;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -18,8 +18,8 @@ pub struct ConvertArgs {
     /// Write samples at exactly 0,0,0 as missing (some tools write them for occlusions).
     #[arg(long)]
     pub zeros_missing: bool,
-    /// The file's vertical axis, instead of detecting it (the output is y up, as furi
-    /// CSV is read).
+    /// The file's vertical axis, instead of detecting it (CSV output is turned to y
+    /// up, as furi CSV is read).
     #[arg(long, value_name = "AXIS")]
     pub up: Option<furi::recording::UpAxis>,
     /// Marker set for finding the vertical axis from the standing pose (a preset or
@@ -32,6 +32,10 @@ pub struct ConvertArgs {
 pub enum ConvertTarget {
     /// furi's native CSV.
     Csv,
+    /// TRC (tab separated, millimetres), as OpenSim reads it.
+    Trc,
+    /// C3D (Intel, float storage, millimetres).
+    C3d,
 }
 
 pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
@@ -40,7 +44,12 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     };
     let recording = readers::read_path_with(&args.file, &options)?;
     let recording = readers::without_subject_prefixes(&recording);
-    let (recording, turned) = y_up(recording, args)?;
+    // furi CSV is read as y up; TRC and C3D keep the file's axes, which their
+    // readers find again.
+    let (recording, turned) = match args.to {
+        ConvertTarget::Csv => y_up(recording, args)?,
+        ConvertTarget::Trc | ConvertTarget::C3d => (recording, Vec::new()),
+    };
     let (recording, renamed) = csv_safe_labels(recording);
     for warning in recording
         .meta
@@ -54,6 +63,10 @@ pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     let mut out = Vec::new();
     match args.to {
         ConvertTarget::Csv => native_csv::write(&recording, &mut out)?,
+        ConvertTarget::Trc => trc::write(&recording, &mut out)?,
+        ConvertTarget::C3d => {
+            c3d::write::write(&recording, &mut out).map_err(|e| Error::io(&args.file, e))?
+        }
     }
     match &args.output {
         Some(path) => furi::report::write_atomic(path, &out).map_err(|e| Error::io(path, e))?,
@@ -77,7 +90,8 @@ fn y_up(recording: Recording, args: &ConvertArgs) -> anyhow::Result<(Recording, 
     Ok((recording.to_y_up(up), vec![note]))
 }
 
-/// Labels the native CSV header can hold: no separators, quotes or line breaks.
+/// Labels every writer's header can hold: no separators (commas, tabs), quotes or
+/// line breaks.
 fn csv_safe_labels(recording: Recording) -> (Recording, Vec<String>) {
     let unsafe_char = |c: char| c == ',' || c == '"' || c.is_control();
     if !recording.labels().iter().any(|l| l.contains(unsafe_char)) {

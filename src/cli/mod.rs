@@ -41,7 +41,7 @@ pub enum Command {
     Angles(angles::AnglesArgs),
     /// Describe a marker file: format, rate, frames, markers, units, vertical axis, gaps.
     Info(info::InfoArgs),
-    /// Convert a marker file to furi's native CSV.
+    /// Convert a marker file to furi's native CSV, TRC or C3D.
     Convert(convert::ConvertArgs),
     /// Analyse one session and write its page (self-contained HTML with the figures).
     Report(report::ReportArgs),
@@ -56,6 +56,8 @@ pub enum Command {
     BenchWorkload(workload::WorkloadArgs),
     /// Write the synthetic sample capture folder (deterministic).
     MakeSamples(samples::MakeSamplesArgs),
+    /// Write the evaluation corpus: synthetic and real-motion capture folders with ground truth (deterministic).
+    MakeCorpus(samples::MakeCorpusArgs),
 }
 
 /// Options of every command that reads a recording. A recording inside a capture
@@ -63,7 +65,7 @@ pub enum Command {
 /// option given here overrides furi.toml's.
 #[derive(Debug, Clone, Args)]
 pub struct PrepareArgs {
-    /// Marker set: a preset name (paper32, plug-in-gait, cmu41) or a TOML file.
+    /// Marker set: a preset name (paper32, plug-in-gait, cmu41, xsens-mvn, bvh, bvh-xsens, bvh-neuron, bvh-rokoko) or a TOML file.
     #[arg(long, value_name = "PRESET|FILE")]
     pub markers: Option<String>,
     /// The file's vertical axis (x, y, z, -x, -y, -z); default y for furi CSV, else detected.
@@ -305,6 +307,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Some(Command::Compare(args)) => compare::run(&args),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::MakeSamples(args)) => samples::run(&args),
+        Some(Command::MakeCorpus(args)) => samples::run_corpus(&args),
         Some(Command::BenchWorkload(args)) => workload::run(&args),
     }
 }

@@ -19,20 +19,65 @@
 //!   below the waist frame's horizontal, towards the back).
 
 use super::{MarkerSet, MarkerSource, Role, find_label};
+use crate::readers::bvh::naming::{NAMINGS, Naming};
 
 /// The names `--markers` and `furi.toml` accept.
-pub const NAMES: &[&str] = &["paper32", "plug-in-gait", "cmu41"];
+/// The BVH presets come in the order of `readers::bvh::naming::NAMINGS`, most
+/// particular first, so that a tie in [`detect`] goes to the naming the reader chose.
+pub const NAMES: &[&str] = &[
+    "paper32",
+    "plug-in-gait",
+    "cmu41",
+    "xsens-mvn",
+    "bvh-xsens",
+    "bvh-rokoko",
+    "bvh-neuron",
+    "bvh",
+];
 
 pub fn by_name(name: &str) -> Result<MarkerSet, String> {
     match name.trim().to_ascii_lowercase().as_str() {
         "paper32" => Ok(MarkerSet::paper32()),
         "plug-in-gait" => Ok(plug_in_gait()),
         "cmu41" => Ok(cmu41()),
-        _ => Err(format!(
-            "unknown marker-set preset '{name}' (presets: {})",
-            NAMES.join(", ")
-        )),
+        "xsens-mvn" => Ok(xsens_mvn()),
+        other => match NAMINGS.iter().find(|n| n.preset == other) {
+            Some(naming) => Ok(bvh(naming)),
+            None => Err(format!(
+                "unknown marker-set preset '{name}' (presets: {})",
+                NAMES.join(", ")
+            )),
+        },
     }
+}
+
+/// A BVH skeleton of one joint naming: the joints for the limbs, neck and thorax,
+/// and the virtual waist and head markers the BVH reader adds from the hips' and
+/// head's orientation (see `readers::bvh`).
+pub fn bvh(naming: &Naming) -> MarkerSet {
+    MarkerSet::new(
+        naming.preset,
+        vec![
+            (Role::HeadLeft, label("head_left")),
+            (Role::HeadRight, label("head_right")),
+            (Role::HeadTop, label("head_centre")),
+            (Role::Chest, label(naming.neck)),
+            (Role::LShoulder, label(naming.l_shoulder)),
+            (Role::LElbow, label(naming.l_elbow)),
+            (Role::LHand, label(naming.l_wrist)),
+            (Role::RShoulder, label(naming.r_shoulder)),
+            (Role::RElbow, label(naming.r_elbow)),
+            (Role::RHand, label(naming.r_wrist)),
+            (Role::ShoulderRef, label(naming.thorax)),
+            (Role::WaistBack, label("waist_back")),
+            (Role::WaistLeft, label("waist_left")),
+            (Role::WaistRight, label("waist_right")),
+            (Role::LKnee, label(naming.l_knee)),
+            (Role::RKnee, label(naming.r_knee)),
+            (Role::LFoot, label(naming.l_ankle)),
+            (Role::RFoot, label(naming.r_ankle)),
+        ],
+    )
 }
 
 /// The preset whose labels a recording has: among the presets that fill every
@@ -119,6 +164,65 @@ pub fn cmu41() -> MarkerSet {
         (Role::WaistRight, label("RFWT")),
     ]);
     MarkerSet::new("cmu41", roles)
+}
+
+/// The anatomical points of an Xsens MVN C3D export (`pSacrum`, `pLeftASI`, ...): the
+/// inertial suit's model writes landmarks, not markers, so every role has one.
+///
+/// The head triangle is left ear, right ear, top of head: its normal points to the
+/// back of the head (the suit gives no landmark in front of the ears), and it tilts
+/// and turns with the head as the paper's does. The chest point is the midpoint of
+/// C7 and the jugular notch (IJ), as the Vicon presets take C7 and CLAV; the sternum
+/// role is the xiphoid process (PX). Elbows, wrists, knees and ankles are the
+/// midpoints of their lateral and medial landmarks: the joint centres.
+pub fn xsens_mvn() -> MarkerSet {
+    MarkerSet::new(
+        "xsens-mvn",
+        [
+            (Role::HeadLeft, label("pLeftAuricularis")),
+            (Role::HeadRight, label("pRightAuricularis")),
+            (Role::HeadTop, label("pTopOfHead")),
+            (Role::Chest, mean(&["pC7SpinalProcess", "pIJ"])),
+            (Role::ShoulderRef, label("pPX")),
+            (Role::LShoulder, label("pLeftAcromion")),
+            (
+                Role::LElbow,
+                mean(&["pLeftArmLatEpicondyle", "pLeftArmMedEpicondyle"]),
+            ),
+            (
+                Role::LHand,
+                mean(&["pLeftUlnarStyloid", "pLeftRadialStyloid"]),
+            ),
+            (Role::RShoulder, label("pRightAcromion")),
+            (
+                Role::RElbow,
+                mean(&["pRightArmLatEpicondyle", "pRightArmMedEpicondyle"]),
+            ),
+            (
+                Role::RHand,
+                mean(&["pRightUlnarStyloid", "pRightRadialStyloid"]),
+            ),
+            (Role::WaistBack, label("pSacrum")),
+            (Role::WaistLeft, label("pLeftASI")),
+            (Role::WaistRight, label("pRightASI")),
+            (
+                Role::LKnee,
+                mean(&["pLeftKneeLatEpicondyle", "pLeftKneeMedEpicondyle"]),
+            ),
+            (
+                Role::LFoot,
+                mean(&["pLeftLatMalleolus", "pLeftMedMalleolus"]),
+            ),
+            (
+                Role::RKnee,
+                mean(&["pRightKneeLatEpicondyle", "pRightKneeMedEpicondyle"]),
+            ),
+            (
+                Role::RFoot,
+                mean(&["pRightLatMalleolus", "pRightMedMalleolus"]),
+            ),
+        ],
+    )
 }
 
 /// Groups of labels on one rigid segment, for rigid-body gap filling: the pelvis of
