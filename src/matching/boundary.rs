@@ -84,6 +84,10 @@ pub struct Search {
 const TEMPO_SPREAD: f64 = 1.3;
 /// in this many steps each way, then refined between the steps.
 const TEMPO_STEPS: i32 = 4;
+/// The offsets are first tried this many times over the template's length,
+const COARSE_STEPS_PER_TEMPLATE: f64 = 16.0;
+/// then every offset around this many of the best of them.
+const REFINED_BASINS: usize = 6;
 /// Golden-section steps that refine the tempo.
 const TEMPO_REFINE_STEPS: usize = 12;
 
@@ -200,13 +204,29 @@ pub fn place(
         .map(|k| search.tempo * step.powi(k))
         .collect();
     let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
+    let best_tempo_at = |offset: i64| -> Option<(i64, f64, f32)> {
+        tempos
+            .iter()
+            .filter_map(|&t| cost(offset, t).map(|c| (offset, t, c)))
+            .min_by(|a, b| a.2.total_cmp(&b.2))
+    };
+    // Every `stride` offsets first (the speeds are smooth over a tenth of the
+    // template), then every offset around the best few of those.
+    let stride = ((template.series.frames() as f64 * search.tempo / COARSE_STEPS_PER_TEMPLATE)
+        .floor() as i64)
+        .max(1);
+    let first = (centre - window).max(0);
+    let mut coarse: Vec<(i64, f64, f32)> = (first..=centre + window)
+        .step_by(stride as usize)
+        .filter_map(best_tempo_at)
+        .collect();
+    coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
     let mut best: Option<(i64, f64, f32)> = None;
-    for offset in (centre - window).max(0)..=centre + window {
-        for &tempo in &tempos {
-            if let Some(c) = cost(offset, tempo)
-                && best.is_none_or(|(_, _, b)| c < b)
-            {
-                best = Some((offset, tempo, c));
+    for &(around, _, _) in coarse.iter().take(REFINED_BASINS) {
+        let near = (around - stride + 1).max(first)..=(around + stride - 1).min(centre + window);
+        for candidate in near.filter_map(best_tempo_at) {
+            if best.is_none_or(|(_, _, b)| candidate.2 < b) {
+                best = Some(candidate);
             }
         }
     }
