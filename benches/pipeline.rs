@@ -5,7 +5,7 @@
 //!
 //! Workload: a synthetic 3 min, 120 Hz, 32-marker session and three 20 s references
 //! (`furi::synth`), as the speed issue specifies; the real C3D and TRC files of
-//! ../shared/data/real for the binary and TRC readers.
+//! tests/data/real for the binary and TRC readers.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use furi::analysis::{Options, analyze_prepared, prepare_recording};
@@ -53,8 +53,8 @@ fn story(options: &Options) -> Story {
 }
 
 fn real(name: &str) -> Vec<u8> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
-    std::fs::read(dir.join(name)).expect("../shared/data/real is beside the project")
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    std::fs::read(dir.join(name)).expect("tests/data/real is in the repository")
 }
 
 fn readers_bench(c: &mut Criterion) {

@@ -11,7 +11,7 @@
 # bug), debug assertions on so that integer overflow panics.
 #
 # Corpora grow in fuzz/corpus/<target>/ (seeded from samples/ and
-# ../shared/data/real/ by seeds.py), crashes land in fuzz/artifacts/<target>/, and
+# tests/data/real/ by seeds.py), crashes land in fuzz/artifacts/<target>/, and
 # each run's log in fuzz/logs/<target>.log with its last status line printed here.
 set -euo pipefail
 cd "$(dirname "$0")"

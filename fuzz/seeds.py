@@ -10,7 +10,7 @@ import sys
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(here)
 out = sys.argv[1]
-real = sys.argv[2] if len(sys.argv) > 2 else os.path.join(root, "..", "shared", "data", "real")
+real = sys.argv[2] if len(sys.argv) > 2 else os.path.join(root, "tests", "data", "real")
 
 
 def put(target, name, data):

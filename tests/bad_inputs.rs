@@ -5,7 +5,9 @@
 //! and says what is wrong. Where the data is still usable, a warning instead and the
 //! file analysed. Inputs are made in temporary folders from small hand-written text,
 //! from the bundled samples and from the real capture files in
-//! `../shared/data/real/`, changed in one way each.
+//! `tests/data/real/`, changed in one way each.
+
+mod common;
 
 use furi::readers::{self, ReadOptions};
 use std::path::{Path, PathBuf};
@@ -28,11 +30,7 @@ fn teacher() -> PathBuf {
 }
 
 fn real(name: &str) -> PathBuf {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/real")
-        .join(name);
-    assert!(path.is_file(), "{} is missing", path.display());
-    path
+    common::real(name)
 }
 
 fn s(path: &Path) -> &str {

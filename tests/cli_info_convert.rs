@@ -1,5 +1,7 @@
 //! `furi info` and `furi convert`, run as the built binary on real files.
 
+mod common;
+
 use furi::readers;
 use furi::recording::Recording;
 use serde_json::Value;
@@ -7,19 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn real(name: &str) -> PathBuf {
-    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/real"));
-    let dir = if beside.is_dir() {
-        beside
-    } else {
-        PathBuf::from("../shared/data/real")
-    };
-    let path = dir.join(name);
-    assert!(
-        path.is_file(),
-        "the real capture file {} is missing",
-        path.display()
-    );
-    path
+    common::real(name)
 }
 
 fn furi(args: &[&str]) -> Output {

@@ -388,7 +388,7 @@ fn info_up(file: &Path) -> furi::recording::UpAxis {
 }
 
 fn real_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real")
+    common::real_dir()
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! Marker-set presets, vertical axis, gap filling and filtering on real capture files
-//! from `../shared/data/real/` (labels from its expected.json; the ballet TRC read
+//! from `tests/data/real/` (labels from its expected.json; the ballet TRC read
 //! here with a few lines of tab splitting, so that these tests do not wait for the
 //! TRC and C3D readers).
+
+mod common;
 
 use furi::angles::{joint_angle, triangle_normal};
 use furi::body_frame::{BodyMotion, WaistFrame};
@@ -13,7 +15,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 
 fn real_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real")
+    common::real_dir()
 }
 
 fn expected() -> serde_json::Value {

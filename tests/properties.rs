@@ -4,6 +4,8 @@
 //! stays fast (`FURI_PROPTEST_CASES=N` searches longer; the fuzz targets in fuzz/
 //! far longer still).
 
+mod common;
+
 use furi::analysis::{Options, prepare_recording};
 use furi::app::config::parse_furi_toml;
 use furi::marker_set::MarkerSet;
@@ -26,9 +28,7 @@ fn cases(default: u32) -> u32 {
 const EXTENSIONS: [&str; 6] = ["csv", "trc", "c3d", "tsv", "bvh", "txt"];
 
 fn real(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/real")
-        .join(name)
+    common::real(name)
 }
 
 /// A fixture of tests/data (QTM TSV and BVH written from the formats' documentation).

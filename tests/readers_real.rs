@@ -1,4 +1,4 @@
-//! Every real capture file in `../shared/data/real/` is read and checked against
+//! Every real capture file in `tests/data/real/` is read and checked against
 //! `expected.json` there (values taken with independent readers: ezc3d for C3D,
 //! plain text parsing for TRC).
 //!
@@ -6,6 +6,8 @@
 //! Motive's C3D is in metres), rounded to 3 or 4 decimals; frame indices count from
 //! 0 in stored order; C3D `first_frame` is ezc3d's, which counts from 0, where the
 //! C3D header (and `meta.first_frame`) counts from 1.
+
+mod common;
 
 use furi::readers::{self, ReadOptions};
 use furi::recording::Recording;
@@ -16,18 +18,7 @@ use std::path::{Path, PathBuf};
 /// The folder of real files. Its absence is a failure, not a skip: these tests are
 /// the only check of the readers on real exports.
 fn real_dir() -> PathBuf {
-    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/real"));
-    if beside.is_dir() {
-        return beside;
-    }
-    let relative = PathBuf::from("../shared/data/real");
-    assert!(
-        relative.is_dir(),
-        "the real capture files are missing: neither {} nor {} is a folder",
-        beside.display(),
-        relative.display()
-    );
-    relative
+    common::real_dir()
 }
 
 fn expected() -> serde_json::Map<String, Value> {

@@ -2,11 +2,13 @@
 //! finite, plausible angles, the vertical axis is found, and a file the set does not
 //! fit gets a short error that names the missing labels.
 //!
-//! Files (../shared/data/real/, see its README): the ballet TRC (CMU waist markers,
+//! Files (tests/data/real/, see its README): the ballet TRC (CMU waist markers,
 //! y up, detected as cmu41), the Phoenix dance C3D (40 unnamed LEDs, x up, mapped by
 //! tests/fixtures/phoenix_dance1_markers.toml, which says how each channel was
 //! identified), the Motive tennis serve C3D (Plug-in Gait, metres, z up) and the
 //! Nexus 2.4 upper-body trial (no preset fits).
+
+mod common;
 
 use furi::analysis::{Options, prepare};
 use furi::angles::{self, AngleKind};
@@ -22,15 +24,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn real(name: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/real")
-        .join(name);
-    assert!(
-        path.is_file(),
-        "the real capture file {} is missing",
-        path.display()
-    );
-    path
+    common::real(name)
 }
 
 fn phoenix_markers() -> PathBuf {

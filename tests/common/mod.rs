@@ -4,6 +4,23 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// The real capture files copied into the repository (`tests/data/real`, with their
+/// licences in its README). Tests read real files from here only.
+pub fn real_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
+}
+
+/// One real capture file; its absence is a failure, not a skip.
+pub fn real(name: &str) -> PathBuf {
+    let path = real_dir().join(name);
+    assert!(
+        path.is_file(),
+        "the real capture file {} is missing",
+        path.display()
+    );
+    path
+}
+
 /// The bundled sample capture folder.
 pub fn samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("samples")

@@ -31,25 +31,36 @@ use std::path::Path;
 pub struct RealTake {
     /// File name in the real-data folder.
     pub file: &'static str,
-    /// A marker-set preset, or a marker-set TOML file in the same folder.
-    pub markers: &'static str,
+    /// The marker set that gives the file's markers their roles.
+    pub markers: Markers,
     /// The short name stories are named by.
     pub name: &'static str,
 }
 
+/// A marker set by preset name, or as the text of a marker-set TOML file.
+#[derive(Clone, Copy, Debug)]
+pub enum Markers {
+    Preset(&'static str),
+    Toml(&'static str),
+}
+
+/// The Phoenix dance names no landmark: its channels were identified by hand (the
+/// file says how), and the corpus carries that mapping within.
+const PHOENIX_MARKERS: &str = include_str!("../../../tests/fixtures/phoenix_dance1_markers.toml");
+
 pub const XSENS: RealTake = RealTake {
     file: "xsens_mvn_real.c3d",
-    markers: "xsens-mvn",
+    markers: Markers::Preset("xsens-mvn"),
     name: "xsens",
 };
 pub const PHOENIX: RealTake = RealTake {
     file: "phoenix_dance1.c3d",
-    markers: "phoenix_dance1_markers.toml",
+    markers: Markers::Toml(PHOENIX_MARKERS),
     name: "phoenix",
 };
 pub const TENNIS: RealTake = RealTake {
     file: "motive22_tennis_serve.c3d",
-    markers: "plug-in-gait",
+    markers: Markers::Preset("plug-in-gait"),
     name: "tennis",
 };
 
@@ -105,7 +116,7 @@ pub fn load(dir: &Path, take: &RealTake) -> Result<RealMotion, Error> {
     let path = dir.join(take.file);
     let mut recording = readers::read_path(&path)?;
     let fail = |e| Error::analysis(&path, e);
-    let set = marker_set(dir, take.markers).map_err(|m| Error::config(&path, m))?;
+    let set = marker_set(take.markers).map_err(|m| Error::config(&path, m))?;
     let resolved = set.resolve(recording.labels()).map_err(fail)?;
     let options = Options::default();
     let standing = FrameSpan::new(
@@ -126,14 +137,10 @@ pub fn load(dir: &Path, take: &RealTake) -> Result<RealMotion, Error> {
     })
 }
 
-fn marker_set(dir: &Path, spec: &str) -> Result<MarkerSet, String> {
-    if spec.ends_with(".toml") {
-        let path = dir.join(spec);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-        MarkerSet::from_toml(&text).map_err(|e| e.to_string())
-    } else {
-        presets::by_name(spec)
+fn marker_set(markers: Markers) -> Result<MarkerSet, String> {
+    match markers {
+        Markers::Toml(text) => MarkerSet::from_toml(text).map_err(|e| e.to_string()),
+        Markers::Preset(name) => presets::by_name(name),
     }
 }
 
