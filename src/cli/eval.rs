@@ -100,16 +100,7 @@ fn calibration_table(o: &Overall) -> String {
 fn table(e: &Evaluation, summary: bool) -> String {
     let mut out = format!("criterion: {}\n\n", e.criterion);
     if summary {
-        out.push_str(&summary_header());
-        for (kind, o) in &e.per_kind {
-            out.push_str(&overall_row(kind, o));
-        }
-        out.push_str(&overall_row("overall", &e.overall));
-        out.push('\n');
-        out.push_str(&calibration_table(&e.overall));
-        for err in &e.errors {
-            out.push_str(&format!("error: {err}\n"));
-        }
+        out.push_str(&summaries(e, false));
         return out;
     }
     out.push_str(&format!(
@@ -135,9 +126,18 @@ fn table(e: &Evaluation, summary: bool) -> String {
         ));
     }
     out.push('\n');
-    out.push_str(&summary_header());
-    for (name, o) in &e.per_furi {
-        out.push_str(&overall_row(name, o));
+    out.push_str(&summaries(e, true));
+    out
+}
+
+/// The summary rows (per furi if asked, per kind, overall), the calibration table
+/// and the errors.
+fn summaries(e: &Evaluation, per_furi: bool) -> String {
+    let mut out = summary_header();
+    if per_furi {
+        for (name, o) in &e.per_furi {
+            out.push_str(&overall_row(name, o));
+        }
     }
     for (kind, o) in &e.per_kind {
         out.push_str(&overall_row(kind, o));

@@ -14,6 +14,12 @@ pub struct MakeSamplesArgs {
 pub fn run(args: &MakeSamplesArgs) -> anyhow::Result<ExitCode> {
     let written = furi::synth::write_samples(&args.out)
         .with_context(|| format!("{}: cannot write the samples", args.out.display()))?;
+    say_written(&written, &args.out);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One line: how many files, how large, where.
+fn say_written(written: &[PathBuf], dir: &std::path::Path) {
     let bytes: u64 = written
         .iter()
         .filter_map(|p| std::fs::metadata(p).ok())
@@ -23,9 +29,8 @@ pub fn run(args: &MakeSamplesArgs) -> anyhow::Result<ExitCode> {
         "wrote {} files ({:.1} MB) to {}",
         written.len(),
         bytes as f64 / 1e6,
-        args.out.display()
+        dir.display()
     );
-    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(Debug, Args)]
@@ -40,7 +45,8 @@ pub struct MakeCorpusArgs {
     /// A smaller corpus (what `cargo test` measures).
     #[arg(long)]
     pub small: bool,
-    /// The folder of the real takes the real-motion cases are cut from.
+    /// The folder of the real takes the real-motion cases are cut from (default: the
+    /// repository's tests/data/real, where this binary was built).
     #[arg(long, value_name = "DIR")]
     pub real: Option<PathBuf>,
 }
@@ -58,17 +64,7 @@ pub fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
         let dir = args.out.join(split.name());
         let written = write_corpus(&dir, split, size, &real)
             .map_err(|e| anyhow::anyhow!("{}: cannot write the corpus: {e}", dir.display()))?;
-        let bytes: u64 = written
-            .iter()
-            .filter_map(|p| std::fs::metadata(p).ok())
-            .map(|m| m.len())
-            .sum();
-        println!(
-            "wrote {} files ({:.1} MB) to {}",
-            written.len(),
-            bytes as f64 / 1e6,
-            dir.display()
-        );
+        say_written(&written, &dir);
     }
     Ok(ExitCode::SUCCESS)
 }
