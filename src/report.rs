@@ -1,5 +1,5 @@
 //! The furi report: what `furi analyze --json` prints and the watcher stores in
-//! `reports/`. Field names are a contract (README.md documents them).
+//! `reports/`. Field names are a contract (docs/report.md documents them).
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;

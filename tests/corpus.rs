@@ -1,7 +1,7 @@
 //! The evaluation corpus, small: both splits written from scratch (synthetic
 //! stories furi did not tune on, phrases cut from the real takes in
 //! `tests/data/real`), analysed, and held to what `furi eval` measures on the full
-//! corpus (README, "How well it finds the furi"). The bounds are the full corpus's
+//! corpus (docs/matching.md, "Accuracy"). The bounds are the full corpus's
 //! figures with a margin for the smaller sample, not the targets where those
 //! are not met.
 

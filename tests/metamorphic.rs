@@ -7,7 +7,7 @@
 //! is met, it is asserted. Where it is not yet met (the tempo on the samples, just,
 //! and on the evaluation corpus, whose flowing and real-motion takes move a
 //! boundary between the pass and the movement profile), the bound asserted is the
-//! one measured today, so that a change that makes it worse fails; README's
+//! one measured today, so that a change that makes it worse fails; docs/matching.md's
 //! matching section gives both.
 
 mod common;

@@ -74,7 +74,7 @@ pub struct Size {
 }
 
 impl Size {
-    /// The corpus the README reports.
+    /// The corpus docs/matching.md reports.
     pub const FULL: Size = Size {
         stories: 5,
         real_cases: 3,
