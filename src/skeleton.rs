@@ -3,9 +3,9 @@
 //! of the warping path. The TUI's braille figure and the report page's SVG strip
 //! draw the same bones from the same poses.
 
-use crate::analysis::PreparedRecording;
-use crate::body_frame::BodyPos;
-use crate::marker_set::Role;
+use crate::body::body_frame::BodyPos;
+use crate::read::marker_set::Role;
+use crate::read::prepare::PreparedRecording;
 use crate::report::{FuriResult, ReferenceInfo, Report};
 use crate::story::Story;
 use glam::Vec3;

@@ -12,10 +12,10 @@
 //!
 //! or else found by the motion rule of [`motion_span`].
 
-use crate::analysis::{Options, PreparedRecording, prepare};
+use crate::body::features::{self, FeatureSet};
+use crate::body::onset;
 use crate::error::Error;
-use crate::features::{self, FeatureSet};
-use crate::onset;
+use crate::read::prepare::{Options, PreparedRecording, prepare};
 use crate::units::{Frame, FrameSpan, Hz, Seconds};
 use rayon::prelude::*;
 use serde::Deserialize;

@@ -24,7 +24,7 @@
 
 use super::gate::WorkerGate;
 use crate::analysis::{Criterion, Options};
-use crate::marker_set::{MarkerSet, MarkerSetFile};
+use crate::read::marker_set::{MarkerSet, MarkerSetFile};
 use crate::recording::UpAxis;
 use crate::units::Seconds;
 use serde::Deserialize;

@@ -12,7 +12,7 @@
 use super::chart::{Chart, Layer, Series, XLabels};
 use super::scale::{Span, aligned_seconds, follow, unwrap_degrees};
 use super::{STUDENT, TEACHER};
-use crate::angles::{self, AngleKind};
+use crate::body::angles::{self, AngleKind};
 use crate::report::{AngleTrace, FuriResult};
 
 pub const SIZE: (u32, u32) = (320, 170);

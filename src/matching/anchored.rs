@@ -5,12 +5,12 @@
 //! cost over the ends. Evaluated on candidate starts around the first-pass match only
 //! (a full search would repeat a whole DTW for every frame).
 
-use crate::body_frame::BodyMotion;
+use crate::body::body_frame::BodyMotion;
 use crate::units::{Frame, FrameSpan};
 use rayon::prelude::*;
 
 /// The markers of interest.
-pub use crate::body_frame::ANCHORED_ROLES as MARKERS;
+pub use crate::body::body_frame::ANCHORED_ROLES as MARKERS;
 
 /// The anchored series of the markers of interest over `frames`, anchored at
 /// `anchor`, scaled by `scale`, row-major (3 values per marker). None when the

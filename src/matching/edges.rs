@@ -4,7 +4,7 @@
 
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{PassRule, pass_through};
-use crate::features::Features;
+use crate::body::features::Features;
 use crate::units::Hz;
 
 /// How far a boundary may move from the first pass: at least this,
@@ -38,7 +38,7 @@ const PASS_MOVING_SHARE: f64 = 0.2;
 const PASS_SMOOTH_S: f64 = 0.02;
 
 /// The student's side: full-rate features (pose dimensions first), the speed of each
-/// part ([`crate::features::speeds`]), and her standing pose.
+/// part ([`crate::body::features::speeds`]), and her standing pose.
 #[derive(Clone, Copy, Debug)]
 pub struct Student<'a> {
     pub features: &'a Features,

@@ -3,9 +3,9 @@
 //! the warnings, data quality, options in effect, furi version and method.
 
 use super::{document, figure, fixed, grade_class, signed, utc};
-use crate::analysis::Options;
 use crate::figures::{FigureError, stick, tempo, timeline, traces};
 use crate::grade::Grade;
+use crate::read::prepare::Options;
 use crate::report::{FuriResult, Report};
 use crate::skeleton::SessionFigures;
 use maud::{Markup, html};

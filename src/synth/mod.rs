@@ -26,14 +26,13 @@ pub mod pose;
 pub mod rng;
 pub mod samples;
 pub mod timeline;
-pub mod truth;
 
+pub use crate::compare::truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
 pub use body::{Body, MARKERS, Placement};
 pub use choreography::{Furi, Key, Story, stories};
 pub use dancer::{Dancer, Performance, Style};
 pub use pose::{Dof, Pose};
 pub use samples::{SessionPlan, sample_sessions, write_samples};
-pub use truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
 
 use crate::error::AnalysisError;
 use crate::recording::Recording;

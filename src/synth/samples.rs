@@ -9,9 +9,9 @@
 //!   sessions/<story>/<student>_take<k>.csv
 //! ```
 
-use super::truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
 use super::{Dancer, SAMPLE_RATE, Story, render_session, render_teacher, stories};
-use crate::readers::native_csv::write_with_precision;
+use crate::compare::truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
+use crate::read::readers::native_csv::write_with_precision;
 use crate::recording::Recording;
 use rayon::prelude::*;
 use std::fmt::Write as _;

@@ -14,15 +14,15 @@
 //! virtual markers as their means), y up, so that one capture folder can hold takes of
 //! different marker sets.
 
-use crate::analysis::Options;
+use crate::compare::truth::round6;
 use crate::error::Error;
-use crate::marker_set::{MarkerSet, Role, presets};
-use crate::readers;
+use crate::read::marker_set::{MarkerSet, Role, presets};
+use crate::read::prepare::Options;
+use crate::read::readers;
+use crate::read::{gaps, vertical};
 use crate::recording::{Format, Recording, SourceMeta};
 use crate::synth::rng::Rng;
-use crate::synth::truth::round6;
 use crate::units::{Frame, FrameSpan, Hz, Seconds};
-use crate::{gaps, vertical};
 use glam::{Mat3, Vec3};
 use std::path::Path;
 

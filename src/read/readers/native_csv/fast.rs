@@ -9,8 +9,8 @@
 //! format's definition; so every error message stays the one it was.
 
 use super::{Header, parse_cell, parse_header};
-use crate::readers::decimal::{self, Parts};
-use crate::readers::rows;
+use crate::read::readers::decimal::{self, Parts};
+use crate::read::readers::rows;
 use glam::Vec3;
 
 /// The file is not one the fast reader is sure to read as the csv-crate reader

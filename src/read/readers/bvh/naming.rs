@@ -142,7 +142,7 @@ pub fn detect<'a>(joints: impl Iterator<Item = &'a str> + Clone) -> Option<Namin
         naming.joints().iter().all(|wanted| {
             joints
                 .clone()
-                .any(|j| crate::readers::strip_subject_prefix(j).eq_ignore_ascii_case(wanted))
+                .any(|j| crate::read::readers::strip_subject_prefix(j).eq_ignore_ascii_case(wanted))
         })
     })
 }

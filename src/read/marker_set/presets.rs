@@ -19,7 +19,7 @@
 //!   below the waist frame's horizontal, towards the back).
 
 use super::{MarkerSet, MarkerSource, Role, find_label};
-use crate::readers::bvh::naming::{NAMINGS, Naming};
+use crate::read::readers::bvh::naming::{NAMINGS, Naming};
 
 /// The names `--markers` and `furi.toml` accept.
 /// The BVH presets come in the order of `readers::bvh::naming::NAMINGS`, most
@@ -253,7 +253,7 @@ pub fn rigid_clusters(labels: &[String]) -> Vec<Vec<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body_frame::WaistFrame;
+    use crate::body::body_frame::WaistFrame;
     use crate::recording::{Format, Recording, SourceMeta};
     use crate::units::{Frame, Hz};
     use glam::Vec3;
@@ -397,14 +397,14 @@ mod tests {
             waist.rotation.row(1).dot(Vec3::Y) > 0.95,
             "waist y points up"
         );
-        let head = crate::angles::triangle_normal(
+        let head = crate::body::angles::triangle_normal(
             at(Role::HeadLeft),
             at(Role::HeadRight),
             at(Role::HeadTop),
         )
         .unwrap();
         assert!(head.dot(Vec3::Y) > 0.95, "head normal {head} points up");
-        let shoulder = crate::angles::triangle_normal(
+        let shoulder = crate::body::angles::triangle_normal(
             at(Role::RShoulder),
             at(Role::Chest),
             at(Role::ShoulderRef),

@@ -9,8 +9,8 @@
 //!   towards +x (the left), -180..180;
 //! - twist: the angle between two triangle normals, 0..180.
 
-use crate::body_frame::BodyPos;
-use crate::marker_set::Role;
+use crate::body::body_frame::BodyPos;
+use crate::read::marker_set::Role;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -9,30 +9,11 @@ use crate::error::Error;
 use crate::report::Report;
 use crate::story::{Story, load_story};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-#[derive(Clone, Debug, Deserialize)]
-pub struct GroundTruth {
-    pub sessions: Vec<TruthSession>,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-pub struct TruthSession {
-    pub file: String,
-    pub story: String,
-    pub furi: Vec<TruthSpan>,
-    #[serde(default)]
-    pub kind: Option<String>,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-pub struct TruthSpan {
-    pub name: String,
-    pub start_s: f64,
-    pub end_s: f64,
-}
+pub use super::truth::{GroundTruth, SessionTruth as TruthSession, TruthSpan};
 
 /// One true or found furi instance, matched where possible.
 #[derive(Clone, Debug, Serialize)]
@@ -198,7 +179,7 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
     for (t, truth) in session.furi.iter().enumerate() {
         for (f, fu) in found.iter().enumerate() {
             if fu.name == truth.name {
-                let o = iou((truth.start_s, truth.end_s), (fu.start_s, fu.end_s));
+                let o = iou((truth.start.0, truth.end.0), (fu.start_s, fu.end_s));
                 if o > 0.0 {
                     pairs.push((o, t, f));
                 }
@@ -220,8 +201,8 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
             session: session.file.clone(),
             name: truth.name.clone(),
             outcome: "missed".into(),
-            true_start_s: Some(truth.start_s),
-            true_end_s: Some(truth.end_s),
+            true_start_s: Some(truth.start.0),
+            true_end_s: Some(truth.end.0),
             found_start_s: None,
             found_end_s: None,
             start_error_s: None,
@@ -235,21 +216,21 @@ fn match_instances(session: &TruthSession, report: &Report) -> Vec<InstanceResul
             None => base,
             Some(f) => {
                 let fu = found[f];
-                let true_d = truth.end_s - truth.start_s;
+                let true_d = truth.end.0 - truth.start.0;
                 let d_err = fu.duration_s - true_d;
                 InstanceResult {
                     outcome: "hit".into(),
                     found_start_s: Some(fu.start_s),
                     found_end_s: Some(fu.end_s),
-                    start_error_s: Some(fu.start_s - truth.start_s),
-                    end_error_s: Some(fu.end_s - truth.end_s),
+                    start_error_s: Some(fu.start_s - truth.start.0),
+                    end_error_s: Some(fu.end_s - truth.end.0),
                     duration_error_s: Some(d_err),
                     duration_error_pct: Some(if true_d > 0.0 {
                         d_err / true_d * 100.0
                     } else {
                         0.0
                     }),
-                    iou: Some(iou((truth.start_s, truth.end_s), (fu.start_s, fu.end_s))),
+                    iou: Some(iou((truth.start.0, truth.end.0), (fu.start_s, fu.end_s))),
                     confidence: Some(fu.confidence),
                     ..base
                 }

@@ -1,7 +1,7 @@
 //! Comparing a found furi with the teacher's along the warping path: duration,
 //! tempo inside the furi, every angle, the chains as a whole, and a score.
 
-use crate::angles::{AngleKind, AngleSeries, CHAINS};
+use crate::body::angles::{AngleKind, AngleSeries, CHAINS};
 use crate::report::{AngleDiff, AngleTrace, ChainDiff};
 use crate::units::Hz;
 

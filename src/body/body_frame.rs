@@ -7,7 +7,7 @@
 //! types so that one cannot be used for the other.
 
 use crate::error::AnalysisError;
-use crate::marker_set::{Role, RoleTrajectories};
+use crate::read::marker_set::{Role, RoleTrajectories};
 use crate::units::{Frame, FrameSpan, Hz};
 use glam::{Affine3A, Mat3, Mat3A, Vec3, Vec3A};
 use rayon::prelude::*;

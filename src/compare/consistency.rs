@@ -1,10 +1,10 @@
 //! Consistency between two takes of the same student: each furi found in both is
 //! aligned take against take, and compared as a student is compared with the teacher.
 
-use crate::analysis::PreparedRecording;
-use crate::comparison;
-use crate::features::{self, FeatureSet};
+use crate::body::features::{self, FeatureSet};
+use crate::compare::comparison;
 use crate::matching::align;
+use crate::read::prepare::PreparedRecording;
 use crate::report::{AngleDiff, Report};
 use serde::{Deserialize, Serialize};
 

@@ -12,7 +12,7 @@
 //!   axis of the largest body extent (see there).
 
 use crate::error::AnalysisError;
-use crate::marker_set::{ResolvedMarkerSet, Role, RoleTrajectories};
+use crate::read::marker_set::{ResolvedMarkerSet, Role, RoleTrajectories};
 use crate::recording::{Axis, Recording, UpAxis};
 use crate::units::FrameSpan;
 use glam::Vec3;
@@ -396,7 +396,7 @@ fn axis_spread(recording: &Recording, axis: Axis) -> Option<(AxisSpread, usize)>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::marker_set::{MarkerSet, MarkerSource};
+    use crate::read::marker_set::{MarkerSet, MarkerSource};
     use crate::recording::{Format, SourceMeta};
     use crate::units::{Frame, Hz};
     use glam::Mat3;

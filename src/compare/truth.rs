@@ -1,5 +1,6 @@
-//! The ground truth of the samples: where each furi really is. `ground_truth.json`
-//! is a contract that `furi eval` reads.
+//! Ground truth: where each furi really is in each file of a capture folder.
+//! `ground_truth.json` is a contract: `furi eval` reads it, the samples' and the
+//! evaluation corpus's generators write it, with these types.
 
 use crate::units::{Hz, Seconds};
 use serde::{Deserialize, Serialize};
@@ -45,7 +46,9 @@ pub struct SessionTruth {
     /// Path relative to the capture folder, `/`-separated.
     pub file: String,
     pub story: String,
+    #[serde(default)]
     pub student: String,
+    #[serde(default)]
     pub take: u32,
     /// The furi danced, in the order danced; a left-out furi is absent, a repeated
     /// one appears twice.
@@ -72,8 +75,11 @@ pub struct GroundTruth {
     /// The rate of every file, where they share one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
+    #[serde(default)]
     pub generator: String,
     pub sessions: Vec<SessionTruth>,
+    /// The teacher files' true spans, where the generator knows them.
+    #[serde(default)]
     pub teacher: Vec<TeacherTruth>,
 }
 

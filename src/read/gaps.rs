@@ -2,7 +2,7 @@
 //!
 //! Three steps, in this order, for every marker:
 //! 1. Rigid body: a marker of a rigid cluster (pelvis, head; see
-//!    [`crate::marker_set::presets::rigid_clusters`]) that is missing where three other
+//!    [`crate::read::marker_set::presets::rigid_clusters`]) that is missing where three other
 //!    markers of its cluster are seen is put back where it sits relative to those three
 //!    in the nearest frames before and after the gap where all four were seen (blended
 //!    across the gap by time, so it joins both ends). Exact for a rigid cluster, however

@@ -167,8 +167,8 @@ fn param(group: i8, name: &str, kind: i8, dims: &[u8], data: &[u8]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::readers::ReadOptions;
-    use crate::readers::c3d::read;
+    use crate::read::readers::ReadOptions;
+    use crate::read::readers::c3d::read;
     use crate::recording::{Format, SourceMeta};
     use crate::units::Hz;
     use glam::Vec3;

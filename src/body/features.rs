@@ -7,9 +7,9 @@
 //! expressed in its own frame and in body heights per second. None of them depends on
 //! an anchor frame, so one pass of the kernel serves every candidate start.
 
-use crate::angles::{direction, triangle_normal};
-use crate::body_frame::{BodyMotion, BodyPos};
-use crate::marker_set::Role;
+use crate::body::angles::{direction, triangle_normal};
+use crate::body::body_frame::{BodyMotion, BodyPos};
+use crate::read::marker_set::Role;
 use crate::units::Hz;
 use glam::Vec3;
 use rayon::prelude::*;
