@@ -378,6 +378,16 @@ fn found_result(
             .iter()
             .filter(|p| matches!(p, Some(edges::Placing::FirstPass)))
             .count() as u8,
+        disputed_boundaries: [start, end]
+            .iter()
+            .zip(&placings)
+            .filter(|(at, placing)| match placing {
+                Some(edges::Placing::Pass { profile }) => {
+                    (*at - profile).abs() > edges::disputed_beyond(session.body.rate, tempo)
+                }
+                _ => false,
+            })
+            .count() as u8,
     };
     (result, evidence)
 }

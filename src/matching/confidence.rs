@@ -13,7 +13,11 @@
 //! - **cost against the story's other furi**: a furi matched several times worse
 //!   than the rest of the take is more likely another movement that looks alike;
 //! - **boundaries the student was not seen at** (placed where the first pass put
-//!   them): they are a few tenths of a second off as often as not.
+//!   them): they are a few tenths of a second off as often as not;
+//! - **boundaries in dispute**: placed by the pass through the boundary pose more
+//!   than half the pass's reach from where the movement profile put them (a pose
+//!   the story's furi share can be passed at the end of one and the start of the
+//!   next).
 
 use super::placement::PresenceRule;
 
@@ -27,8 +31,10 @@ const TEMPO_SOFTNESS_LN: f64 = 0.06;
 const RELATIVE_COST_LIMIT: f64 = 3.0;
 /// and how sharply it falls beyond that.
 const RELATIVE_COST_SOFTNESS: f64 = 0.4;
-/// The factor for each boundary placed where the first pass put it.
+/// The factor for each boundary placed where the first pass put it, and for each
+/// placed by the pass far from where the movement profile put it.
 const UNSEEN_BOUNDARY: f64 = 0.85;
+const DISPUTED_BOUNDARY: f64 = 0.85;
 
 /// The evidence about one found furi.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,6 +45,9 @@ pub struct Evidence {
     pub tempo_ratio: f64,
     /// How many of its two boundaries stayed where the first pass put them.
     pub unseen_boundaries: u8,
+    /// How many were placed by the pass far from the movement profile's place: two
+    /// estimates of one moment that disagree say it is uncertain.
+    pub disputed_boundaries: u8,
 }
 
 /// What the evidence says of one found furi.
@@ -72,8 +81,9 @@ pub fn of_story(rule: &PresenceRule, found: &[Evidence]) -> Vec<Judgement> {
             let tempo = story_tempo.map_or(1.0, |t| tempo_factor(e.tempo_ratio.ln() - t));
             let cost = story_score.map_or(1.0, |s| cost_factor(f64::from(e.score), s));
             let unseen = UNSEEN_BOUNDARY.powi(i32::from(e.unseen_boundaries));
+            let disputed = DISPUTED_BOUNDARY.powi(i32::from(e.disputed_boundaries));
             Judgement {
-                confidence: presence * tempo * cost * unseen,
+                confidence: presence * tempo * cost * unseen * disputed,
                 present: presence * tempo >= 0.5,
             }
         })
@@ -146,6 +156,7 @@ mod tests {
             score,
             tempo_ratio,
             unseen_boundaries: 0,
+            disputed_boundaries: 0,
         }
     }
 
@@ -201,6 +212,16 @@ mod tests {
         let c = confidences(&rule, &[e, evidence(0.05, 1.0)]);
         assert!(c[0] < 0.9 && c[0] > 0.5, "{c:?}");
         assert!(c[1] > 0.9);
+    }
+
+    #[test]
+    fn a_boundary_in_dispute_is_not_shown_as_certain() {
+        let rule = PresenceRule::default();
+        let mut e = evidence(0.05, 1.0);
+        e.disputed_boundaries = 1;
+        let c = confidences(&rule, &[e, evidence(0.05, 1.0)]);
+        assert!(c[0] < 0.9 && c[0] > 0.5, "{c:?}");
+        assert!(of_story(&rule, &[e])[0].present);
     }
 
     #[test]

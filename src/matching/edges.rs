@@ -136,11 +136,19 @@ fn distance(a: &[f32], b: &[f32]) -> f64 {
         .sqrt()
 }
 
+/// How far (frames) a pass may lie from the movement profile's place for the same
+/// boundary before the two are in dispute: half the pass's reach, at the furi's
+/// tempo (session frames per teacher frame).
+pub fn disputed_beyond(rate: Hz, tempo: f64) -> f64 {
+    0.5 * PASS_REACH_S * rate.0 * tempo
+}
+
 /// How a boundary was placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Placing {
-    /// Where the student passes through the boundary pose.
-    Pass,
+    /// Where the student passes through the boundary pose; the movement profile
+    /// had put it at `profile` (session frames).
+    Pass { profile: f64 },
     /// By the movement profile, with its fit.
     Profile(BoundaryFit),
     /// Where the first pass put it: the student was not seen there, or nothing fitted.
@@ -151,7 +159,7 @@ impl Placing {
     /// How the report names it.
     pub fn name(self) -> &'static str {
         match self {
-            Placing::Pass => "pass",
+            Placing::Pass { .. } => "pass",
             Placing::Profile(_) => "movement",
             Placing::FirstPass => "first pass",
         }
@@ -232,7 +240,7 @@ fn place_edge(
     ) {
         Some(frame) => Placed {
             frame,
-            placing: Placing::Pass,
+            placing: Placing::Pass { profile: fit.frame },
         },
         None => Placed {
             frame: fit.frame,
