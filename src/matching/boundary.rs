@@ -221,11 +221,20 @@ pub fn place(
         .filter_map(best_tempo_at)
         .collect();
     coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
+    // Basins next to one another share offsets: each is fitted once (a repeat could
+    // only tie, which never replaces the best).
+    let mut fitted = vec![false; (centre + window - first + 1).max(0) as usize];
     let mut best: Option<(i64, f64, f32)> = None;
     for &(around, _, _) in coarse.iter().take(REFINED_BASINS) {
         let near = (around - stride + 1).max(first)..=(around + stride - 1).min(centre + window);
-        for candidate in near.filter_map(best_tempo_at) {
-            if best.is_none_or(|(_, _, b)| candidate.2 < b) {
+        for offset in near {
+            let seen = &mut fitted[(offset - first) as usize];
+            if std::mem::replace(seen, true) {
+                continue;
+            }
+            if let Some(candidate) = best_tempo_at(offset)
+                && best.is_none_or(|(_, _, b)| candidate.2 < b)
+            {
                 best = Some(candidate);
             }
         }
