@@ -1,44 +1,13 @@
-//! furi: find each furi (phrase) of a nihon buyo story in a student's motion capture,
-//! and compare its duration, timing and bone-segment angles with the teacher's.
+//! furi, the application: the capture folder's watcher, the session model, the
+//! analysis workers and the TUI ([`app`]), over the analysis core.
 //!
-//! The analysis core, in the order a recording flows through it:
-//!
-//! 1. [`read`]: readers of every format into a [`recording::Recording`], marker sets,
-//!    the vertical axis, gaps, low-pass, and [`read::prepare`] for all of it;
-//! 2. [`body`]: body frames, bone angles, the matching features, movement onsets;
-//! 3. [`story`]: the teacher's furi (story.toml spans or the motion rule);
-//! 4. [`matching`]: the subsequence kernel, the story's placement, the boundaries at
-//!    the full rate, the alignment and confidence of each found furi;
-//! 5. [`compare`]: differences along the warping path, consistency between takes,
-//!    evaluation against ground truth;
-//! 6. [`report`], [`figures`], [`page`]: JSON, CSV, SVG and HTML.
-//!
-//! [`analysis`] runs 1-6 for one session. [`synth`] makes the samples and the
-//! evaluation corpus. The core knows nothing of terminals or watched folders: the
-//! application ([`app`]: watcher, session model, workers, TUI) and the binary's
-//! command line only call it.
+//! The core is the `furi-core` crate (readers to report, no terminal code); a script
+//! that only analyses recordings depends on it alone. The generator of the samples
+//! and of the evaluation corpus is `furi-synth`. Both are re-exported here under their
+//! old paths (`furi::report`, `furi::readers`, `furi::synth`, ...) for the binary,
+//! the tests and the benchmarks.
 
-pub mod analysis;
 pub mod app;
-pub mod body;
-pub mod compare;
-pub mod error;
-pub mod figures;
-pub mod grade;
-pub mod matching;
-pub mod page;
-pub mod read;
-pub mod recording;
-pub mod report;
-pub mod skeleton;
-pub mod story;
-pub mod students;
-pub mod synth;
-pub mod units;
 
-// The stages' modules by their own names too, as before the tree was grouped.
-pub use body::{angles, body_frame, features, onset};
-pub use compare::{comparison, consistency, evaluation};
-pub use read::{filter, gaps, marker_set, readers, vertical};
-
-pub use error::{AnalysisError, Error, ReadError, Result};
+pub use furi_core::*;
+pub use furi_synth as synth;

@@ -23,10 +23,10 @@
 //! same file for a session inside a capture folder ([`folder_options`]).
 
 use super::gate::WorkerGate;
-use crate::analysis::{Criterion, Options};
-use crate::read::marker_set::{MarkerSet, MarkerSetFile};
-use crate::recording::UpAxis;
-use crate::units::Seconds;
+use furi_core::analysis::{Criterion, Options};
+use furi_core::read::marker_set::{MarkerSet, MarkerSetFile};
+use furi_core::recording::UpAxis;
+use furi_core::units::Seconds;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -89,7 +89,7 @@ pub struct FolderConfig {
     pub options: Options,
     pub settle: Duration,
     /// `[students] pattern`, checked.
-    pub student_pattern: Option<crate::students::StemPattern>,
+    pub student_pattern: Option<furi_core::students::StemPattern>,
 }
 
 impl Default for FolderConfig {
@@ -129,7 +129,8 @@ pub fn parse_furi_toml(text: &str) -> Result<Options, String> {
 
 /// Everything a furi.toml text sets, or the one-line reason it is wrong.
 pub fn parse_config(text: &str) -> Result<FolderConfig, String> {
-    let file: FuriToml = toml::from_str(text).map_err(|e| crate::error::toml_message(text, &e))?;
+    let file: FuriToml =
+        toml::from_str(text).map_err(|e| furi_core::error::toml_message(text, &e))?;
     let settle = match file.watch.settle {
         None => DEFAULT_SETTLE,
         Some(s) if s.is_finite() && (0.0..=600.0).contains(&s) => Duration::from_secs_f64(s),
@@ -138,7 +139,7 @@ pub fn parse_config(text: &str) -> Result<FolderConfig, String> {
     let student_pattern = match &file.students.pattern {
         None => None,
         Some(p) => Some(
-            crate::students::StemPattern::parse(p)
+            furi_core::students::StemPattern::parse(p)
                 .map_err(|e| format!("[students] pattern: {e}"))?,
         ),
     };

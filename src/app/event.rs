@@ -4,8 +4,8 @@
 
 use super::layout::{CaptureLayout, ReportPaths};
 use super::stamp::FileStamp;
-use crate::analysis::Options;
-use crate::report::Report;
+use furi_core::analysis::Options;
+use furi_core::report::Report;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
@@ -56,7 +56,7 @@ pub enum WatchEvent {
         /// How long a file is left alone before it is complete (`[watch] settle`).
         settle: Duration,
         /// How the lab's file stems name their student (`[students] pattern`).
-        students: Option<crate::students::StemPattern>,
+        students: Option<furi_core::students::StemPattern>,
     },
     /// The stories there are (folders under teacher/).
     Stories(Vec<String>),
@@ -168,7 +168,7 @@ pub enum Effect {
     Page(PageJob),
 }
 
-pub use crate::skeleton::{FuriFigure, Pose, SessionFigures};
+pub use furi_core::skeleton::{FuriFigure, Pose, SessionFigures};
 
 #[derive(Clone, Debug)]
 pub enum Outcome {

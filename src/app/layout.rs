@@ -156,11 +156,11 @@ impl CaptureLayout {
     }
 
     /// The page of all takes of one student of a story:
-    /// `reports/<story>/<student>.student.html` (see [`crate::students`]).
+    /// `reports/<story>/<student>.student.html` (see [`furi_core::students`]).
     pub fn student_page(&self, story: &str, student: &str) -> PathBuf {
         self.story_reports_dir(story).join(format!(
             "{}.{STUDENT_PAGE_SUFFIX}",
-            crate::students::page_stem(student)
+            furi_core::students::page_stem(student)
         ))
     }
 }

@@ -3,11 +3,11 @@
 //! that student's takes on disk (so that it holds takes analysed in earlier runs).
 
 use super::layout::{CaptureLayout, ReportPaths};
-use crate::analysis::Options;
-use crate::page::{self, PageInput, StudentTake};
-use crate::report::{self, Report};
-use crate::skeleton::SessionFigures;
-use crate::students::take_name;
+use furi_core::analysis::Options;
+use furi_core::page::{self, PageInput, StudentTake};
+use furi_core::report::{self, Report};
+use furi_core::skeleton::SessionFigures;
+use furi_core::students::take_name;
 use std::path::{Component, Path, PathBuf};
 
 /// Writes the report's CSV, page and JSON atomically, creating reports/<story>/ if

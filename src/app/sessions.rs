@@ -7,8 +7,8 @@ use super::event::{
 };
 use super::layout::{CaptureLayout, ReportPaths};
 use super::stamp::FileStamp;
-use crate::analysis::Options;
-use crate::report::Report;
+use furi_core::analysis::Options;
+use furi_core::report::Report;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -101,7 +101,7 @@ pub struct Sessions {
     /// Whether `options` are furi.toml's.
     options_from_file: bool,
     settle: Duration,
-    students: Option<crate::students::StemPattern>,
+    students: Option<furi_core::students::StemPattern>,
     next_job: u64,
     seen: u64,
 }
@@ -135,7 +135,7 @@ impl Sessions {
     }
 
     /// furi.toml's pattern for students' names, if any.
-    pub fn student_pattern(&self) -> Option<&crate::students::StemPattern> {
+    pub fn student_pattern(&self) -> Option<&furi_core::students::StemPattern> {
         self.students.as_ref()
     }
 
@@ -613,7 +613,7 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn report() -> Arc<Report> {
-        use crate::report::{MethodInfo, SessionInfo, StoryInfo, Summary};
+        use furi_core::report::{MethodInfo, SessionInfo, StoryInfo, Summary};
         Arc::new(Report {
             schema: 1,
             furi_version: "test".into(),

@@ -1,7 +1,7 @@
 //! A file's size and modification time: what tells whether a report is current and
 //! whether a file is still being written.
 
-use crate::report::Report;
+use furi_core::report::Report;
 use std::fs::Metadata;
 use std::path::Path;
 use std::time::UNIX_EPOCH;

@@ -14,11 +14,11 @@ use super::gate::WorkerGate;
 use super::layout::{CaptureLayout, ReportPaths};
 use super::pages;
 use super::stamp::FileStamp;
-use crate::analysis::{self, Options, PreparedRecording};
-use crate::error::{AnalysisError, Error};
-use crate::report::{self, Report};
-use crate::skeleton;
-use crate::story::{self, Story};
+use furi_core::analysis::{self, Options, PreparedRecording};
+use furi_core::error::{AnalysisError, Error};
+use furi_core::report::{self, Report};
+use furi_core::skeleton;
+use furi_core::story::{self, Story};
 use std::collections::HashMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -543,7 +543,7 @@ pub fn describe(err: &Error, layout: &CaptureLayout, session: Option<&Path>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::ReadError;
+    use furi_core::error::ReadError;
 
     #[test]
     fn errors_on_a_row_drop_the_sessions_own_path() {
@@ -575,7 +575,7 @@ mod tests {
             csv: dir.path().join("a").join("t.csv"),
             html: dir.path().join("a").join("t.html"),
         };
-        let report = crate::report::Report::from_json(&sample_report_json()).unwrap();
+        let report = furi_core::report::Report::from_json(&sample_report_json()).unwrap();
         let e = pages::write_report(&report, &paths, "<p>page</p>").unwrap_err();
         assert!(e.starts_with("report not written: "), "{e}");
         assert!(!e.contains('\n'));
@@ -621,7 +621,7 @@ mod tests {
         let layout = CaptureLayout::new(dir.path());
         std::fs::create_dir_all(layout.story_dir("a")).unwrap();
         std::fs::write(layout.story_dir("a").join("01.csv"), "x").unwrap();
-        let mut report = crate::report::Report::from_json(&sample_report_json()).unwrap();
+        let mut report = furi_core::report::Report::from_json(&sample_report_json()).unwrap();
         let reference = report.story.references[0].clone();
         assert_eq!(
             reference_file(&report, &reference, &layout),
@@ -630,7 +630,7 @@ mod tests {
         // As recorded by a run on a relative capture folder: the path is relative to
         // that run's working folder, and the story folder is too.
         report.story.dir = "samples/teacher/a".into();
-        let recorded = crate::report::ReferenceInfo {
+        let recorded = furi_core::report::ReferenceInfo {
             file: "samples/teacher/a/01.csv".into(),
             ..reference.clone()
         };
@@ -638,7 +638,7 @@ mod tests {
             reference_file(&report, &recorded, &layout),
             Some(layout.story_dir("a").join("01.csv"))
         );
-        let missing = crate::report::ReferenceInfo {
+        let missing = furi_core::report::ReferenceInfo {
             file: "02.csv".into(),
             ..reference
         };

@@ -1,7 +1,7 @@
 use super::AnalysisArgs;
 use clap::Args;
 use furi::analysis::{analyze_prepared, prepare};
-use furi::consistency::{TakeConsistency, compare_takes};
+use furi::compare::between_takes::{TakeConsistency, compare_takes};
 use furi::report::Report;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -3,7 +3,7 @@
 //! or status), a sort by time, score or name, and errors first on request.
 
 use crate::app::sessions::{Session, Status};
-use crate::students::{StemPattern, TakeName, take_name_with};
+use furi_core::students::{StemPattern, TakeName, take_name_with};
 
 /// What the list is sorted by.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

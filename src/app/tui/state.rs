@@ -11,7 +11,7 @@ use crate::app::event::{
 };
 use crate::app::layout::CaptureLayout;
 use crate::app::sessions::{Session, Sessions};
-use crate::report::{FuriResult, Report};
+use furi_core::report::{FuriResult, Report};
 use ratatui::crossterm::event::{Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -168,7 +168,7 @@ impl App {
     /// the worst first.
     pub fn angle_order(&self) -> Vec<usize> {
         match self.selected_furi() {
-            Some(f) if self.worst_first => crate::figures::traces::worst_first(f),
+            Some(f) if self.worst_first => furi_core::figures::traces::worst_first(f),
             Some(f) => (0..f.traces.len()).collect(),
             None => Vec::new(),
         }

@@ -13,7 +13,7 @@ use super::config::{DEFAULT_SETTLE, WatchSettings, load_config};
 use super::event::{AppEvent, WatchEvent, WatcherMode};
 use super::layout::{CaptureLayout, Kind, ReportPaths};
 use super::stamp::FileStamp;
-use crate::report::Report;
+use furi_core::report::Report;
 use notify_debouncer_full::notify::event::{
     AccessKind, AccessMode, CreateKind, ModifyKind, RenameMode,
 };

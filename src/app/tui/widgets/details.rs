@@ -6,11 +6,11 @@
 
 use super::sessions_table::status_cell;
 use super::{duration, signed, wrap};
-use crate::analysis::Options;
 use crate::app::sessions::{Session, Status};
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
-use crate::report::Report;
+use furi_core::analysis::Options;
+use furi_core::report::Report;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};

@@ -9,7 +9,7 @@ use super::{cut_middle, diff_style, fixed_fit, score_style, signed, signed_fit};
 use crate::app::sessions::Status;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
-use crate::report::FuriResult;
+use furi_core::report::FuriResult;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Modifier, Style};

@@ -9,7 +9,7 @@ pub mod tempo;
 pub mod timeline;
 pub mod traces;
 
-use crate::grade::Grade;
+use furi_core::grade::Grade;
 use ratatui::style::{Color, Style};
 
 /// Colours of successive furi (timeline spans, figure titles).
@@ -152,7 +152,7 @@ pub fn render_view(
 
 /// The colour of a furi: by its place in the story, so that a furi danced twice
 /// has one colour.
-pub fn furi_colour(report: &crate::report::Report, name: &str) -> Color {
+pub fn furi_colour(report: &furi_core::report::Report, name: &str) -> Color {
     let mut names: Vec<&str> = Vec::new();
     for r in &report.story.references {
         if !names.contains(&r.name.as_str()) {
@@ -166,7 +166,7 @@ pub fn furi_colour(report: &crate::report::Report, name: &str) -> Color {
     PALETTE[index % PALETTE.len()]
 }
 
-/// The colour of a grade (thresholds in [`crate::grade`]).
+/// The colour of a grade (thresholds in [`furi_core::grade`]).
 fn grade_style(grade: Grade) -> Style {
     Style::new().fg(match grade {
         Grade::Good => Color::Green,

@@ -6,7 +6,7 @@ use super::furi_colour;
 use crate::app::sessions::Status;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
-use crate::report::Report;
+use furi_core::report::Report;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;

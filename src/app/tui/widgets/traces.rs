@@ -10,8 +10,8 @@
 use super::{STUDENT, TEACHER, cut_middle};
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
-use crate::figures::traces::drawn_values;
-use crate::report::{AngleTrace, FuriResult};
+use furi_core::figures::traces::drawn_values;
+use furi_core::report::{AngleTrace, FuriResult};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};

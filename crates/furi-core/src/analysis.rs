@@ -1,0 +1,636 @@
+//! The whole analysis of one session against one story, from file to report.
+
+use crate::body::features::{self, FeatureSet, Features};
+use crate::compare::against_teacher;
+use crate::error::{AnalysisError, Error};
+use crate::matching::{
+    self, Reference as KernelReference, align, anchored, confidence, edges, placement,
+};
+use crate::report::{self, FuriResult, Report};
+use crate::story::{Reference, Story};
+use crate::units::{Frames, Hz, Seconds};
+use rayon::prelude::*;
+use std::path::Path;
+
+pub use crate::read::prepare::{
+    Criterion, FileFacts, Options, PreparedRecording, prepare, prepare_recording,
+};
+
+/// What the matcher needs of one reference against one session.
+struct Matched<'a> {
+    reference: &'a Reference,
+    candidates: placement::Candidates,
+    /// The reference's furi features at the session's rate, at the matching rate.
+    features: Features,
+    /// What the boundaries are placed by, at the session's full rate.
+    edges: edges::Teacher,
+    /// Index into the session feature sets computed.
+    session_features: usize,
+}
+
+/// The matcher runs at about this rate (a whole number of frames averaged into one):
+/// a furi's shape lives well below 15 Hz, and the boundaries are then placed at the
+/// full rate by [`edges`]. It makes matching 16 times cheaper at 120 Hz.
+const MATCH_RATE_HZ: f64 = 30.0;
+
+/// How many frames make one matching frame at this rate.
+fn match_factor(rate: Hz) -> usize {
+    ((rate.0 / MATCH_RATE_HZ).round() as usize).max(1)
+}
+
+/// Session features, one per distinct feature set (usually one for the whole story).
+struct SessionFeatures {
+    set: FeatureSet,
+    /// At the matching rate.
+    features: Features,
+    /// At the full rate, for the boundaries.
+    full: Features,
+    /// How fast each part moves, at the full rate ([`features::speeds`]).
+    speeds: Features,
+    /// The mean features of the standing pose.
+    standing: Vec<f32>,
+    /// How much the pose features jitter while standing: their noise.
+    standing_noise: f64,
+}
+
+impl SessionFeatures {
+    fn student(&self) -> edges::Student<'_> {
+        edges::Student {
+            features: &self.full,
+            speeds: &self.speeds,
+            parts: self.set.parts(),
+            standing: &self.standing,
+            standing_noise: self.standing_noise,
+        }
+    }
+}
+
+/// Analyses one session file against a story. `progress` receives the fraction done
+/// (0..1) and returns false to cancel.
+pub fn analyze_session(
+    path: &Path,
+    story: &Story,
+    options: &Options,
+    progress: &mut dyn FnMut(f32) -> bool,
+) -> Result<Report, Error> {
+    let cancelled = || Error::analysis(path, AnalysisError::Cancelled);
+    if !progress(0.0) {
+        return Err(cancelled());
+    }
+    let session = prepare(path, options)?;
+    if !progress(0.1) {
+        return Err(cancelled());
+    }
+    analyze_prepared(&session, story, options, progress)
+}
+
+/// Analyses a prepared session against a story.
+pub fn analyze_prepared(
+    session: &PreparedRecording,
+    story: &Story,
+    options: &Options,
+    progress: &mut dyn FnMut(f32) -> bool,
+) -> Result<Report, Error> {
+    let path = session.path.as_path();
+    let fail = |e: AnalysisError| Error::analysis(path, e);
+    if story.references.is_empty() {
+        return Err(Error::config(&story.dir, "the story has no furi"));
+    }
+    let rate = session.body.rate;
+    let factor = match_factor(rate);
+    // One session feature set per distinct set of parts (usually one for the story).
+    let mut session_sets: Vec<SessionFeatures> = Vec::new();
+    let mut set_of_reference = Vec::with_capacity(story.references.len());
+    for reference in &story.references {
+        let set = FeatureSet::common(&reference.prepared.body, &session.body);
+        let index = match session_sets.iter().position(|s| s.set == set) {
+            Some(i) => i,
+            None => {
+                session_sets.push(session_features(session, set, factor, options));
+                session_sets.len() - 1
+            }
+        };
+        set_of_reference.push(index);
+    }
+    if !progress(0.2) {
+        return Err(fail(AnalysisError::Cancelled));
+    }
+    // The references are matched on both cores; errors and warnings in story order.
+    let outcomes: Vec<Result<(Matched, Option<String>), Error>> = story
+        .references
+        .par_iter()
+        .zip(&set_of_reference)
+        .map(|(reference, &index)| {
+            match_reference(
+                session,
+                reference,
+                &session_sets[index],
+                index,
+                factor,
+                options,
+            )
+        })
+        .collect();
+    let mut matched: Vec<Matched> = Vec::with_capacity(outcomes.len());
+    let mut story_warnings: Vec<String> = Vec::new();
+    for outcome in outcomes {
+        let (m, warning) = outcome?;
+        story_warnings.extend(warning);
+        matched.push(m);
+    }
+    if !progress(0.8) {
+        return Err(fail(AnalysisError::Cancelled));
+    }
+    let rule = placement::PresenceRule::default();
+    let items: Vec<placement::Candidates> = matched.iter().map(|m| m.candidates.clone()).collect();
+    let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
+    let placed = placement::place(&items, coarse_n, &rule);
+    let mut furi = Vec::new();
+    let mut found: Vec<(&Matched, &placement::Placed)> = Vec::new();
+    for (k, m) in matched.iter().enumerate() {
+        let instances: Vec<&placement::Placed> = placed.iter().filter(|p| p.item == k).collect();
+        if instances.is_empty() {
+            let score = placement::best_free_score(&m.candidates, &placed, &rule);
+            furi.push(absent_result(m.reference, 1.0 - rule.confidence(score)));
+        }
+        found.extend(instances.into_iter().map(|p| (m, p)));
+    }
+    let (shown, evidence): (Vec<FuriResult>, Vec<confidence::Evidence>) = found
+        .par_iter()
+        .map(|&(m, coarse)| {
+            let sf = &session_sets[m.session_features];
+            found_result(session, m, sf, coarse, factor, options)
+        })
+        .unzip();
+    let judgements = confidence::of_story(&rule, &evidence);
+    // A span its own evidence does not hold as present is not shown: the furi is
+    // absent unless another instance of it is present.
+    for (k, (mut f, judgement)) in shown
+        .into_iter()
+        .zip(judgements.iter().copied())
+        .enumerate()
+    {
+        f.confidence = judgement.confidence;
+        if judgement.present {
+            furi.push(f);
+            continue;
+        }
+        let of_same = |j: usize| std::ptr::eq(found[j].0, found[k].0);
+        let another_present =
+            (0..found.len()).any(|j| j != k && of_same(j) && judgements[j].present);
+        let already_absent = furi.iter().any(|a| !a.present && a.name == f.name);
+        if !another_present && !already_absent {
+            furi.push(absent_result(
+                found[k].0.reference,
+                1.0 - judgement.confidence,
+            ));
+        }
+    }
+    order_in_story(&mut furi, story);
+    if !progress(1.0) {
+        return Err(fail(AnalysisError::Cancelled));
+    }
+    let feature_note = session_sets
+        .first()
+        .map(|s| s.set.describe())
+        .unwrap_or_default();
+    let mut report = build_report(session, story, options, &feature_note, furi);
+    report.warnings.extend(story.warnings());
+    report.warnings.extend(story_warnings);
+    Ok(report)
+}
+
+/// The session's features for one set of parts: at the full rate and at the
+/// matching rate, with the speeds and the standing pose the boundaries need.
+fn session_features(
+    session: &PreparedRecording,
+    set: FeatureSet,
+    factor: usize,
+    options: &Options,
+) -> SessionFeatures {
+    let full = features::compute(&session.body, &set);
+    let standing_frames = session.body.rate.frames_in(options.standing).0;
+    let speeds = features::speeds(&full, &set);
+    let standing = features::mean_of_first(&full, standing_frames);
+    let standing_noise = features::pose_noise(&full, &set, standing_frames);
+    SessionFeatures {
+        set,
+        features: full.decimated(factor),
+        full,
+        speeds,
+        standing,
+        standing_noise,
+    }
+}
+
+/// Matches one reference against the session: its candidates over the whole
+/// session, with a warning when the session is too short to hold it whole.
+fn match_reference<'a>(
+    session: &PreparedRecording,
+    reference: &'a Reference,
+    sf: &SessionFeatures,
+    session_features: usize,
+    factor: usize,
+    options: &Options,
+) -> Result<(Matched<'a>, Option<String>), Error> {
+    let path = session.path.as_path();
+    let rate = session.body.rate;
+    let n = session.body.frame_count();
+    let too_short = || {
+        Error::analysis(
+            path,
+            AnalysisError::Invalid(format!(
+                "the session ({:.2} s) is less than half as long as the teacher's furi '{}' ({:.2} s)",
+                rate.duration_of(Frames(n)).0,
+                reference.name,
+                reference.duration().0
+            )),
+        )
+    };
+    // Checked before resampling, which sizes its output from the two rates.
+    let at_session_rate = reference.span.len().0 as f64 * rate.0 / reference.rate().0;
+    if at_session_rate > 2.0 * n as f64 + 1.0 {
+        return Err(too_short());
+    }
+    let (full, edges) = teacher_features(reference, &sf.set, rate, options);
+    let ref_features = full.decimated(factor);
+    if ref_features.frames() < 2 {
+        return Err(Error::config(
+            &reference.file,
+            "the furi span is shorter than two frames",
+        ));
+    }
+    let coarse_n = sf.features.frames();
+    if ref_features.frames() > 2 * coarse_n {
+        return Err(too_short());
+    }
+    let warning = (ref_features.frames() > coarse_n).then(|| {
+        format!(
+            "the session ({:.2} s) is shorter than the teacher's furi '{}' ({:.2} s): it cannot be found whole",
+            rate.duration_of(Frames(n)).0,
+            reference.name,
+            reference.duration().0
+        )
+    });
+    let kernel_ref = KernelReference::new(ref_features.series());
+    let ends = matching::subsequence(&kernel_ref, sf.features.series());
+    let chance = placement::chance_level(&ends);
+    let matched = Matched {
+        reference,
+        candidates: placement::Candidates {
+            ends,
+            reference_frames: ref_features.frames(),
+            chance,
+        },
+        features: ref_features,
+        edges,
+        session_features,
+    };
+    Ok((matched, warning))
+}
+
+/// The teacher's furi features at the session's `rate`, from its exact start to its
+/// exact end, computed from the furi's own frames only (the held pose around it, or
+/// the other side of a splice, is not the furi); and what its boundaries are placed by.
+fn teacher_features(
+    reference: &Reference,
+    set: &FeatureSet,
+    rate: Hz,
+    options: &Options,
+) -> (Features, edges::Teacher) {
+    let body = &reference.prepared.body;
+    let own = features::compute_range(body, set, reference.span.range());
+    let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
+    let standing_features = features::compute_range(body, set, 0..standing_frames);
+    let own_speeds = features::speeds(&own, set);
+    let teacher_rate = reference.rate().0;
+    let first = reference.start().0 * teacher_rate - reference.span.start.0 as f64;
+    let last = reference.end().0 * teacher_rate - reference.span.start.0 as f64;
+    let step = teacher_rate / rate.0;
+    let frames = ((last - first) / step + 1e-9).floor().max(0.0) as usize + 1;
+    let forwards = || (0..frames).map(|f| first + f as f64 * step);
+    let backwards = || (0..frames).map(|f| last - f as f64 * step);
+    let full = own.sampled_at(rate, forwards());
+    let parts = set.parts();
+    let start = edges::TeacherEdge::new(&full, &own_speeds.sampled_at(rate, forwards()), parts);
+    let end = edges::TeacherEdge::new(
+        &own.sampled_at(rate, backwards()),
+        &own_speeds.sampled_at(rate, backwards()),
+        parts,
+    );
+    let standing = features::mean_of_first(&standing_features, standing_frames);
+    (
+        full,
+        edges::Teacher {
+            start,
+            end,
+            standing,
+        },
+    )
+}
+
+/// One placed instance of a furi: its boundaries placed at the full rate, then its
+/// comparison with the teacher, and the evidence its confidence is made of (on the
+/// span reported, see [`confidence`]).
+fn found_result(
+    session: &PreparedRecording,
+    m: &Matched,
+    sf: &SessionFeatures,
+    coarse: &placement::Placed,
+    factor: usize,
+    options: &Options,
+) -> (FuriResult, confidence::Evidence) {
+    let n = session.body.frame_count();
+    let tempo = (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
+    // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
+    let p = &placement::Placed {
+        start: coarse.start * factor,
+        end: (coarse.end * factor + factor - 1).min(n - 1),
+        ..*coarse
+    };
+    let (start, end, placings) = match options.criterion {
+        Criterion::Features => {
+            let (start, end) = edges::place(&sf.student(), &m.edges, (p.start, p.end), tempo);
+            (
+                start.frame,
+                end.frame,
+                [Some(start.placing), Some(end.placing)],
+            )
+        }
+        Criterion::Anchored => {
+            let (s, e) = anchored_boundaries(session, m.reference, p).unwrap_or((p.start, p.end));
+            (s as f64, e as f64, [None; 2])
+        }
+    };
+    let mut result = present_result(session, m, &sf.features, (start, end), p);
+    let name = |placing: Option<edges::Placing>| placing.map_or("anchored", edges::Placing::name);
+    result.start_placed_by = name(placings[0]).to_string();
+    result.end_placed_by = name(placings[1]).to_string();
+    let chance = m.candidates.chance;
+    let evidence = confidence::Evidence {
+        score: if chance > 0.0 {
+            result.cost as f32 / chance
+        } else {
+            f32::INFINITY
+        },
+        tempo_ratio: result.duration_s / result.teacher_duration_s,
+        unseen_boundaries: placings
+            .iter()
+            .filter(|p| matches!(p, Some(edges::Placing::FirstPass)))
+            .count() as u8,
+        disputed_boundaries: [start, end]
+            .iter()
+            .zip(&placings)
+            .filter(|(at, placing)| match placing {
+                Some(edges::Placing::Pass { profile }) => {
+                    (*at - profile).abs() > edges::disputed_beyond(session.body.rate, tempo)
+                }
+                _ => false,
+            })
+            .count() as u8,
+    };
+    (result, evidence)
+}
+
+/// The paper's anchored criterion on candidate starts within half a second of the
+/// first-pass start.
+fn anchored_boundaries(
+    session: &PreparedRecording,
+    reference: &Reference,
+    p: &placement::Placed,
+) -> Option<(usize, usize)> {
+    let rate = session.body.rate;
+    let teacher = &reference.prepared.body;
+    let series = anchored::anchored_series(teacher, reference.span.start, reference.span, 1.0)?;
+    let dims = anchored::MARKERS.len() * 3;
+    let at_session_rate = Features {
+        rate: teacher.rate,
+        dims,
+        data: series,
+        filled: Vec::new(),
+    }
+    .resampled(rate);
+    let scale = features::body_height_mm(teacher) / features::body_height_mm(&session.body);
+    let window = rate.frames_in(Seconds(0.5)).0;
+    let starts =
+        p.start.saturating_sub(window)..(p.start + window + 1).min(session.body.frame_count());
+    let (start, end, _) = anchored::best_start(
+        &session.body,
+        starts,
+        &at_session_rate.data,
+        at_session_rate.frames(),
+        scale,
+    )?;
+    Some((start, end))
+}
+
+/// Furi in story order: present ones by time, absent ones at their story position.
+fn order_in_story(furi: &mut Vec<FuriResult>, story: &Story) {
+    let position = |name: &str| {
+        story
+            .references
+            .iter()
+            .position(|r| r.name == name)
+            .unwrap_or(usize::MAX)
+    };
+    let mut present: Vec<FuriResult> = furi.iter().filter(|f| f.present).cloned().collect();
+    present.sort_by_key(|f| f.start_frame);
+    let absent: Vec<FuriResult> = furi.iter().filter(|f| !f.present).cloned().collect();
+    let mut out = Vec::with_capacity(furi.len());
+    let mut absent_iter = absent.into_iter().peekable();
+    for f in present {
+        while let Some(a) = absent_iter.next_if(|a| position(&a.name) < position(&f.name)) {
+            out.push(a);
+        }
+        out.push(f);
+    }
+    out.extend(absent_iter);
+    *furi = out;
+}
+
+fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
+    FuriResult {
+        name: reference.name.clone(),
+        present: false,
+        confidence,
+        // Not anywhere: null in the JSON.
+        start_s: f64::NAN,
+        end_s: f64::NAN,
+        duration_s: 0.0,
+        teacher_duration_s: reference.duration().0,
+        duration_diff_s: 0.0,
+        duration_diff_pct: 0.0,
+        cost: f64::from(f32::MAX),
+        start_frame: 0,
+        end_frame: 0,
+        score: 0.0,
+        angles: Vec::new(),
+        chains: Vec::new(),
+        tempo_pct: Vec::new(),
+        traces: Vec::new(),
+        aligned_frames: Vec::new(),
+        start_placed_by: String::new(),
+        end_placed_by: String::new(),
+    }
+}
+
+fn present_result(
+    session: &PreparedRecording,
+    m: &Matched,
+    session_features: &Features,
+    (start_f, end_f): (f64, f64),
+    p: &placement::Placed,
+) -> FuriResult {
+    let rate = session.body.rate;
+    let reference = m.reference;
+    // The alignment works on whole frames at the matching rate; the times keep the
+    // sub-frame boundaries, and the path is stretched back onto full-rate frames with
+    // its ends on the refined boundaries and on the teacher's span.
+    let (start, end) = (start_f.round() as usize, end_f.round() as usize);
+    let factor = match_factor(rate);
+    let (coarse_start, coarse_end) = (start / factor, (end / factor).max(start / factor + 1));
+    let segment = session_features.slice(coarse_start..coarse_end + 1);
+    let teacher_rate = reference.rate();
+    let alignment = align::align(segment.series(), m.features.series());
+    let stretch = |i: usize, of: usize, first: usize, last: usize| -> usize {
+        first + ((i as f64 / of.max(1) as f64) * (last - first) as f64).round() as usize
+    };
+    let (ref_first, ref_last) = (
+        reference.span.start.0,
+        reference.span.end.0.saturating_sub(1),
+    );
+    let path: Vec<(usize, usize)> = alignment
+        .as_ref()
+        .map(|a| {
+            let (n_seg, n_ref) = (segment.frames() - 1, m.features.frames() - 1);
+            a.path
+                .iter()
+                .map(|&(i, j)| {
+                    (
+                        stretch(i, n_seg, start, end),
+                        stretch(j, n_ref, ref_first, ref_last),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let teacher_angles = &reference.prepared.angles;
+    let angles = against_teacher::angle_differences(&session.angles, teacher_angles, &path);
+    let chains = against_teacher::chain_differences(&angles);
+    let tempo_pct = against_teacher::tempo_curve(&path, rate, teacher_rate);
+    let (traces, aligned_frames) = against_teacher::traces(&session.angles, teacher_angles, &path);
+    let start_s = start_f / rate.0;
+    let end_s = end_f / rate.0;
+    let duration_s = end_s - start_s;
+    let teacher_duration_s = reference.duration().0;
+    let score = against_teacher::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    FuriResult {
+        name: reference.name.clone(),
+        present: true,
+        // Set from the whole story's evidence (see `confidence::of_story`).
+        confidence: 0.0,
+        start_s,
+        end_s,
+        duration_s,
+        teacher_duration_s,
+        duration_diff_s: duration_s - teacher_duration_s,
+        duration_diff_pct: if teacher_duration_s > 0.0 {
+            (duration_s / teacher_duration_s - 1.0) * 100.0
+        } else {
+            0.0
+        },
+        cost: alignment
+            .as_ref()
+            .map_or(f64::from(p.cost), |a| f64::from(a.cost)),
+        start_frame: start,
+        end_frame: end,
+        score,
+        angles,
+        chains,
+        tempo_pct,
+        traces,
+        aligned_frames,
+        start_placed_by: String::new(),
+        end_placed_by: String::new(),
+    }
+}
+
+fn build_report(
+    session: &PreparedRecording,
+    story: &Story,
+    options: &Options,
+    features: &str,
+    furi: Vec<FuriResult>,
+) -> Report {
+    let expected = story.references.len();
+    let mut best_per_item: Vec<f64> = vec![0.0; expected];
+    for f in furi.iter().filter(|f| f.present) {
+        if let Some(k) = story.references.iter().position(|r| r.name == f.name) {
+            best_per_item[k] = best_per_item[k].max(f.score);
+        }
+    }
+    let present: Vec<&FuriResult> = furi.iter().filter(|f| f.present).collect();
+    let found = story
+        .references
+        .iter()
+        .filter(|r| present.iter().any(|f| f.name == r.name))
+        .count();
+    let total_diff: f64 = present.iter().map(|f| f.duration_diff_s).sum();
+    let mean_abs = if present.is_empty() {
+        0.0
+    } else {
+        present.iter().map(|f| f.duration_diff_s.abs()).sum::<f64>() / present.len() as f64
+    };
+    let rate = session.body.rate;
+    Report {
+        schema: report::SCHEMA_VERSION,
+        furi_version: env!("CARGO_PKG_VERSION").to_string(),
+        session: report::SessionInfo {
+            file: session.path.display().to_string(),
+            format: session.source.format.name().to_string(),
+            file_size: session.file.size_bytes,
+            modified_unix_ms: session.file.modified_unix_ms,
+            rate_hz: rate.0,
+            frames: session.body.frame_count(),
+            duration_s: rate.duration_of(Frames(session.body.frame_count())).0,
+            marker_set: session.marker_set.clone(),
+            marker_set_source: session.marker_set_source.clone(),
+            markers: session.markers,
+            up: session.up.name(),
+            up_source: session.up_source.clone(),
+            gaps: session.gaps.clone(),
+        },
+        story: report::StoryInfo {
+            name: story.name.clone(),
+            dir: story.dir.display().to_string(),
+            references: story
+                .references
+                .iter()
+                .map(|r| report::ReferenceInfo {
+                    name: r.name.clone(),
+                    file: r.file.display().to_string(),
+                    start_s: r.start().0,
+                    end_s: r.end().0,
+                    duration_s: r.duration().0,
+                    trimmed_by: r.trimmed_by.name().to_string(),
+                })
+                .collect(),
+        },
+        method: report::MethodInfo {
+            criterion: options.criterion.name().to_string(),
+            features: features.to_string(),
+            step_pattern:
+                "symmetric, slope 1/2..2 (Sakoe-Chiba P=1), cost normalised by path weight n+M"
+                    .into(),
+        },
+        summary: report::Summary {
+            furi_found: found,
+            furi_expected: expected,
+            score: best_per_item.iter().sum::<f64>() / expected.max(1) as f64,
+            total_duration_diff_s: total_diff,
+            mean_abs_duration_diff_s: mean_abs,
+        },
+        warnings: session.warnings.clone(),
+        furi,
+    }
+}

@@ -1,0 +1,112 @@
+//! Where a movement leaves a still pose, between frames.
+//!
+//! A threshold on the speed finds a movement late by however long the speed takes to
+//! reach it, which depends on how gently the movement starts; a threshold on a
+//! windowed activity finds it early by the window. But the way out of rest follows a
+//! power of the time since it began, v = c (t - t0)^q (q = 1 where the movement sets
+//! off with a push, 2 where it eases out of rest as minimum jerk does), whatever c
+//! and q are. The speed rises through three levels L, 2L and 4L at t1, t2, t3, one
+//! factor 2^(1/q) apart, and the geometric series of their gaps (Aitken's
+//! extrapolation) gives t0 = t1 - (t2 - t1)^2 / (t3 - 2 t2 + t1) without knowing q.
+//! Where the gaps do not shrink as a power law would (noise, a movement that stops
+//! and goes again), a straight line through t1 and t2 (q = 1) is taken instead.
+
+/// A speed that must hold a level this many frames to have reached it.
+const SUSTAIN_FRAMES: usize = 3;
+
+/// The first time (fractional index) in `from..to` at which `speed` rises through
+/// `level` and stays above it for [`SUSTAIN_FRAMES`].
+fn rise_through(speed: &[f64], from: usize, to: usize, level: f64) -> Option<f64> {
+    let to = to.min(speed.len());
+    (from.max(1)..to).find_map(|i| {
+        let held = speed[i..(i + SUSTAIN_FRAMES).min(speed.len())]
+            .iter()
+            .all(|&v| v >= level);
+        if speed[i - 1] < level && held {
+            let (a, b) = (speed[i - 1], speed[i]);
+            let t = if b > a { (level - a) / (b - a) } else { 1.0 };
+            Some(i as f64 - 1.0 + t.clamp(0.0, 1.0))
+        } else {
+            None
+        }
+    })
+}
+
+/// Where the movement in `speed` (above its noise floor) that begins after `from`
+/// and before `to` left rest, in fractional indices; `level` is the lowest of the
+/// three levels (above the noise). None if the speed does not rise through them.
+pub(crate) fn leaves_rest(speed: &[f64], from: usize, to: usize, level: f64) -> Option<f64> {
+    if level <= 0.0 {
+        return None;
+    }
+    let t1 = rise_through(speed, from, to, level)?;
+    let after = t1.floor() as usize;
+    let t2 = rise_through(speed, after, to, 2.0 * level)?;
+    let t3 = rise_through(speed, t2.floor() as usize, to, 4.0 * level);
+    let linear = (2.0 * t1 - t2).max(from as f64);
+    let Some(t3) = t3 else {
+        return Some(linear);
+    };
+    let (g1, g2) = (t2 - t1, t3 - t2);
+    let shrinking = g2 - g1;
+    if g1 <= 0.0 || shrinking <= f64::EPSILON {
+        return Some(linear);
+    }
+    let t0 = t1 - g1 * g1 / shrinking;
+    // The gaps grow by 2^(1/q), so t0 lies 1/(2^(1/q) - 1) gaps before t1: one for
+    // q = 1, 2.4 for q = 2. Further out than 3 (q > 2.4) the gaps barely differ and
+    // the noise in them decides, so the line is safer.
+    if t0 < t1 - 3.0 * g1 || t0 < from as f64 {
+        return Some(linear);
+    }
+    Some(t0)
+}
+
+/// Where the movement that ends after `from` and before `to` comes to rest: the
+/// same on the speed played backwards.
+pub(crate) fn comes_to_rest(speed: &[f64], from: usize, to: usize, level: f64) -> Option<f64> {
+    let n = speed.len();
+    if n == 0 || to <= from {
+        return None;
+    }
+    let reversed: Vec<f64> = speed.iter().rev().copied().collect();
+    let (rfrom, rto) = (n - to.min(n), n - from);
+    leaves_rest(&reversed, rfrom, rto, level).map(|t| (n - 1) as f64 - t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Speed zero until `t0`, then c (t - t0)^q, sampled at whole frames.
+    fn power(t0: f64, q: f64, c: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| c * (i as f64 - t0).max(0.0).powf(q))
+            .collect()
+    }
+
+    #[test]
+    fn the_start_of_any_power_law_is_found_between_frames() {
+        for q in [1.0, 1.5, 2.0] {
+            // Reaches the lowest level 8 frames after it set off, whatever q.
+            let speed = power(40.3, q, 0.02 / 8f64.powf(q), 200);
+            let level = 0.02;
+            let t0 = leaves_rest(&speed, 0, 200, level).unwrap();
+            assert!((t0 - 40.3).abs() < 0.4, "q {q}: {t0}");
+        }
+    }
+
+    #[test]
+    fn the_end_is_found_backwards() {
+        let mut speed = power(40.3, 2.0, 0.01, 120);
+        speed.reverse();
+        // Comes to rest at 119 - 40.3 = 78.7.
+        let t = comes_to_rest(&speed, 0, 120, 0.02).unwrap();
+        assert!((t - 78.7).abs() < 0.4, "{t}");
+    }
+
+    #[test]
+    fn a_speed_that_never_rises_has_no_start() {
+        assert_eq!(leaves_rest(&[0.0; 50], 0, 50, 0.1), None);
+    }
+}

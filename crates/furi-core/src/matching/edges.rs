@@ -1,0 +1,304 @@
+//! Both boundaries of one found furi, at the full rate: by the pass through the
+//! boundary pose where the student flows through it ([`super::pass`]), else by the
+//! movement profile ([`super::boundary`]), else where the first pass put them.
+
+use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
+use super::pass::{PassRule, pass_through};
+use crate::body::features::Features;
+use crate::units::Hz;
+
+/// How far a boundary may move from the first pass: at least this,
+const WINDOW_S: f64 = 0.5;
+/// or this share of the furi.
+const WINDOW_SHARE: f64 = 0.15;
+/// The movement-profile template: at least this long,
+const TEMPLATE_MIN_S: f64 = 0.3;
+/// at most this long where the teacher's movement rises to a peak,
+const TEMPLATE_MAX_S: f64 = 1.0;
+/// the peak being one of at least this share of the furi's fastest movement;
+const TEMPLATE_PEAK_SHARE: f64 = 0.5;
+/// where no such peak comes that soon (a still start), long enough to hold this
+/// share of the movement of an average [`TEMPLATE_MAX_S`] of the furi, up to half
+/// the furi.
+const TEMPLATE_MOVEMENT_SHARE: f64 = 0.5;
+/// A pass through the boundary pose is looked for this far from where the movement
+/// profile put the boundary,
+const PASS_REACH_S: f64 = 0.3;
+/// closer to the pose than this share of how far the teacher moves from it within
+/// the template,
+const PASS_CLOSE_SHARE: f64 = 0.1;
+/// with the distance growing by this many times the student's standing noise within
+const PASS_RISE_NOISE: f64 = 1.0;
+/// this much time on both sides, the lower side by at least this share of the higher,
+const PASS_SIDE_S: f64 = 0.15;
+const PASS_BALANCE: f64 = 0.2;
+/// and the student moving at least this share of the teacher's mean speed there.
+const PASS_MOVING_SHARE: f64 = 0.2;
+/// The distance to the pose is averaged over this much time either side.
+const PASS_SMOOTH_S: f64 = 0.02;
+
+/// The student's side: full-rate features (pose dimensions first), the speed of each
+/// part ([`crate::body::features::speeds`]), and her standing pose.
+#[derive(Clone, Copy, Debug)]
+pub struct Student<'a> {
+    pub features: &'a Features,
+    pub speeds: &'a Features,
+    /// Body parts: the pose takes `3 * parts` dimensions, the speeds `parts`.
+    pub parts: usize,
+    /// The mean features of the standing pose.
+    pub standing: &'a [f32],
+    /// How much the pose jitters from frame to frame while standing (feature units).
+    pub standing_noise: f64,
+}
+
+/// What one boundary of the teacher's furi is placed by.
+#[derive(Clone, Debug)]
+pub struct TeacherEdge {
+    /// The speed of each part from the boundary inwards, at the session's rate.
+    pub speeds: Features,
+    /// The pose at the boundary (pose dimensions only).
+    pub pose: Vec<f32>,
+    /// How far the teacher moves from that pose within the template.
+    pub reach: f64,
+    /// The teacher's mean summed part speed within the template (rad/s).
+    pub mean_speed: f64,
+}
+
+/// The teacher's two boundaries and standing pose.
+#[derive(Clone, Debug)]
+pub struct Teacher {
+    pub start: TeacherEdge,
+    pub end: TeacherEdge,
+    pub standing: Vec<f32>,
+}
+
+fn summed(row: &[f32], parts: usize) -> f64 {
+    row[..parts].iter().map(|v| f64::from(*v)).sum()
+}
+
+/// How many frames of `speeds` (summed part speeds, from the boundary inwards) the
+/// movement-profile template takes: to the first fast peak, or as much movement as
+/// an average second, within bounds.
+fn template_frames(speeds: &[f64], rate: Hz) -> usize {
+    let n = speeds.len();
+    let shortest = ((TEMPLATE_MIN_S * rate.0).round() as usize).clamp(2, n.max(2));
+    let longest = ((TEMPLATE_MAX_S * rate.0).round() as usize).max(shortest);
+    let fastest = speeds.iter().copied().fold(0.0, f64::max);
+    let first_peak = (shortest.max(1)..longest.min(n.saturating_sub(1))).find(|&l| {
+        speeds[l] >= TEMPLATE_PEAK_SHARE * fastest
+            && speeds[l] >= speeds[l - 1]
+            && speeds[l] >= speeds[l + 1]
+    });
+    if let Some(peak) = first_peak {
+        return peak + 1;
+    }
+    let mean = speeds.iter().sum::<f64>() / n.max(1) as f64;
+    let needed = TEMPLATE_MOVEMENT_SHARE * mean * longest as f64;
+    let cap = (n / 2).max(longest).min(n);
+    let mut sum = 0.0;
+    for (l, v) in speeds.iter().enumerate().take(cap) {
+        sum += v;
+        if l + 1 >= longest && sum >= needed {
+            return l + 1;
+        }
+    }
+    cap.max(2).min(n)
+}
+
+impl TeacherEdge {
+    /// The edge of the teacher's furi: `features` and `speeds` are its frames from
+    /// the boundary inwards at the session's rate (all of the furi).
+    pub fn new(features: &Features, speeds: &Features, parts: usize) -> TeacherEdge {
+        let summed_speeds: Vec<f64> = (0..speeds.frames())
+            .map(|j| summed(speeds.row(j), parts))
+            .collect();
+        let frames = template_frames(&summed_speeds, speeds.rate);
+        let pose_dims = parts * 3;
+        let pose = features.row(0)[..pose_dims].to_vec();
+        let reach = (0..frames.min(features.frames()))
+            .map(|j| distance(&features.row(j)[..pose_dims], &pose))
+            .fold(0.0, f64::max);
+        let mean_speed = summed_speeds[..frames].iter().sum::<f64>() / frames.max(1) as f64;
+        TeacherEdge {
+            speeds: speeds.slice(0..frames),
+            pose,
+            reach,
+            mean_speed,
+        }
+    }
+}
+
+fn distance(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| f64::from(x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// How far (frames) a pass may lie from the movement profile's place for the same
+/// boundary before the two are in dispute: half the pass's reach, at the furi's
+/// tempo (session frames per teacher frame).
+pub(crate) fn disputed_beyond(rate: Hz, tempo: f64) -> f64 {
+    0.5 * PASS_REACH_S * rate.0 * tempo
+}
+
+/// How a boundary was placed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Placing {
+    /// Where the student passes through the boundary pose; the movement profile
+    /// had put it at `profile` (session frames).
+    Pass { profile: f64 },
+    /// By the movement profile, with its fit.
+    Profile(BoundaryFit),
+    /// Where the first pass put it: the student was not seen there, or nothing fitted.
+    FirstPass,
+}
+
+impl Placing {
+    /// How the report names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Placing::Pass { .. } => "pass",
+            Placing::Profile(_) => "movement",
+            Placing::FirstPass => "first pass",
+        }
+    }
+}
+
+/// One placed boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placed {
+    /// Session frames, fractional.
+    pub frame: f64,
+    pub placing: Placing,
+}
+
+/// Places one boundary near the first pass's `guess` (frames); `tempo` is the furi's
+/// mean (session frames per teacher frame), `window` how far it may move.
+fn place_edge(
+    student: &Student<'_>,
+    teacher: &Teacher,
+    edge: Edge,
+    guess: usize,
+    tempo: f64,
+    window: usize,
+) -> Placed {
+    let rate = student.features.rate;
+    let of_edge = match edge {
+        Edge::Start => &teacher.start,
+        Edge::End => &teacher.end,
+    };
+    let speeds = Profile {
+        series: student.speeds.series(),
+        filled: &student.speeds.filled,
+    };
+    let template = Profile {
+        series: of_edge.speeds.series(),
+        filled: &of_edge.speeds.filled,
+    };
+    let search = Search {
+        guess: guess as f64,
+        tempo,
+        window,
+    };
+    let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
+        return Placed {
+            frame: guess as f64,
+            placing: Placing::FirstPass,
+        };
+    };
+    let target: Vec<f32> = of_edge
+        .pose
+        .iter()
+        .enumerate()
+        .map(|(d, p)| p + student.standing[d] - teacher.standing[d])
+        .collect();
+    // The pass is judged at the student's own tempo, so that the same take played
+    // slower or faster passes or rests alike.
+    let rule = PassRule {
+        close: PASS_CLOSE_SHARE * of_edge.reach,
+        rise: PASS_RISE_NOISE * student.standing_noise,
+        side: (PASS_SIDE_S * rate.0 * fit.tempo).round().max(1.0) as usize,
+        balance: PASS_BALANCE,
+        moving: PASS_MOVING_SHARE * of_edge.mean_speed / fit.tempo,
+        smooth: (PASS_SMOOTH_S * rate.0).round() as usize,
+    };
+    let pose = Profile {
+        series: student.features.series(),
+        filled: &student.features.filled,
+    };
+    let reach = (PASS_REACH_S * rate.0 * fit.tempo).round() as usize;
+    match pass_through(
+        &pose,
+        &speeds,
+        student.parts,
+        &target,
+        rule,
+        fit.frame,
+        reach,
+    ) {
+        Some(frame) => Placed {
+            frame,
+            placing: Placing::Pass { profile: fit.frame },
+        },
+        None => Placed {
+            frame: fit.frame,
+            placing: Placing::Profile(fit),
+        },
+    }
+}
+
+/// Both boundaries of a first-pass furi `(start, end)` (inclusive full-rate frames);
+/// `tempo` is its mean (session frames per teacher frame). A furi whose placed
+/// boundaries would cross keeps the first pass's.
+pub fn place(
+    student: &Student<'_>,
+    teacher: &Teacher,
+    (start, end): (usize, usize),
+    tempo: f64,
+) -> (Placed, Placed) {
+    let rate = student.features.rate;
+    let window = (rate.0 * WINDOW_S)
+        .max(WINDOW_SHARE * (end - start) as f64)
+        .round() as usize;
+    let s = place_edge(student, teacher, Edge::Start, start, tempo, window);
+    let e = place_edge(student, teacher, Edge::End, end, tempo, window);
+    if e.frame > s.frame {
+        (s, e)
+    } else {
+        let first = |frame: usize| Placed {
+            frame: frame as f64,
+            placing: Placing::FirstPass,
+        };
+        (first(start), first(end))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_template_ends_at_the_first_fast_peak() {
+        let rate = Hz(100.0);
+        // Still 10 frames, a bell to 10 at frame 50, a bigger bell later.
+        let speeds: Vec<f64> = (0..300)
+            .map(|i| {
+                let x = i as f64;
+                10.0 * (-((x - 50.0) / 15.0).powi(2)).exp()
+                    + 12.0 * (-((x - 200.0) / 20.0).powi(2)).exp()
+            })
+            .collect();
+        assert_eq!(template_frames(&speeds, rate), 51);
+    }
+
+    #[test]
+    fn a_still_start_takes_a_longer_template() {
+        let rate = Hz(100.0);
+        // Nothing for 1.5 s, then movement.
+        let speeds: Vec<f64> = (0..600).map(|i| if i < 150 { 0.01 } else { 5.0 }).collect();
+        let frames = template_frames(&speeds, rate);
+        assert!(frames > 150 && frames <= 300, "{frames}");
+    }
+}

@@ -1,0 +1,242 @@
+//! Where a student flows through a furi's boundary pose without stopping.
+//!
+//! A furi begins in a pose and ends in one. A student who holds there starts the furi
+//! where the movement starts, which the movement profile ([`super::boundary`]) places;
+//! a student who flows on from the movement before (no held pose between two furi, or
+//! a phrase cut out of continuous motion) starts it at the moment of passing through
+//! that pose: the movement before it is not the teacher's, so no profile of the
+//! teacher's can say when, but the pose can. Her pose is compared with the teacher's
+//! boundary pose moved by the difference of their standing poses (a body or a
+//! marker placement of its own shifts every pose alike), and the pass is a sharp
+//! minimum of their distance: it falls on both sides, which the edge of a held pose
+//! the student leaves does not, and she is moving there.
+
+use super::boundary::Profile;
+
+/// What counts as passing through the pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PassRule {
+    /// The distance at the pass is below this (feature units).
+    pub close: f64,
+    /// It grows by at least this on both sides within `side` frames,
+    pub rise: f64,
+    pub side: usize,
+    /// and on its lower side by at least this share of its higher side: a student
+    /// who steps towards the pose as she leaves a hold makes a lopsided minimum, one
+    /// who flows through it a balanced one. (The rise alone is measured against the
+    /// standing noise, which a take resampled in time has less of.)
+    pub balance: f64,
+    /// The student's summed part speed there (rad/s) is at least this.
+    pub moving: f64,
+    /// The distance is averaged over this many frames either side.
+    pub smooth: usize,
+}
+
+/// The moment, within `reach` frames of `guess`, when the student passes closest to
+/// `target` (a pose: the first `target.len()` dimensions of `pose`), by the rule; None
+/// if she does not pass through it there. `speed` holds the summed speed of the parts
+/// in its first `parts` dimensions.
+pub(crate) fn pass_through(
+    pose: &Profile<'_>,
+    speed: &Profile<'_>,
+    parts: usize,
+    target: &[f32],
+    rule: PassRule,
+    guess: f64,
+    reach: usize,
+) -> Option<f64> {
+    let n = pose.series.frames();
+    if n < 3 || target.is_empty() || target.len() > pose.series.dims {
+        return None;
+    }
+    let pose_bits = if target.len() >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << target.len()) - 1
+    };
+    let raw = |i: usize| -> f64 {
+        if pose.filled.get(i).is_some_and(|m| m & pose_bits != 0) {
+            return f64::INFINITY;
+        }
+        pose.series.row(i)[..target.len()]
+            .iter()
+            .zip(target)
+            .map(|(p, t)| f64::from(p - t).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    // Marker noise makes a local minimum of every other frame: the distance is
+    // averaged over a few frames either side first.
+    let h = rule.smooth;
+    let distance = |i: usize| -> f64 {
+        let (a, b) = (i.saturating_sub(h), (i + h).min(n - 1));
+        (a..=b).map(raw).sum::<f64>() / (b - a + 1) as f64
+    };
+    let summed_speed = |i: usize| -> f64 {
+        speed
+            .series
+            .row(i.min(speed.series.frames().saturating_sub(1)))[..parts]
+            .iter()
+            .map(|v| f64::from(*v))
+            .sum()
+    };
+    let centre = (guess.round().max(0.0) as usize).min(n - 1);
+    let (lo, hi) = (
+        centre.saturating_sub(reach).max(1),
+        (centre + reach).min(n - 2),
+    );
+    let mut best: Option<(usize, f64)> = None;
+    for i in lo..=hi {
+        let d = distance(i);
+        let is_minimum = d.is_finite() && d <= distance(i - 1) && d < distance(i + 1);
+        let (before, after) = (
+            distance(i.saturating_sub(rule.side)),
+            distance((i + rule.side).min(n - 1)),
+        );
+        if !is_minimum || d >= rule.close || summed_speed(i) < rule.moving {
+            continue;
+        }
+        // A side that was not seen (filled over missing markers) says nothing of a
+        // rise: the minimum may as well be the edge of a held pose.
+        let (low, high) = (before.min(after) - d, before.max(after) - d);
+        if !before.is_finite() || !after.is_finite() || low < rule.rise.max(rule.balance * high) {
+            continue;
+        }
+        if best.is_none_or(|(_, b)| d < b) {
+            best = Some((i, d));
+        }
+    }
+    let (i, d) = best?;
+    // The pass is where the distance comes within half the rise of its least, in the
+    // middle: a student who passes slowly lingers near the pose, and the frame nearest
+    // to it is then any of several that noise decides between.
+    let level = d + rule.rise / 2.0;
+    let crossing = |from: usize, step: isize| -> Option<f64> {
+        let mut j = from;
+        loop {
+            let next = j.checked_add_signed(step).filter(|&k| k < n)?;
+            if next.abs_diff(from) > 2 * rule.side {
+                return None;
+            }
+            let (a, b) = (distance(j), distance(next));
+            if !b.is_finite() {
+                return None;
+            }
+            if b >= level {
+                let t = if b > a { (level - a) / (b - a) } else { 0.0 };
+                return Some(j as f64 + step as f64 * t.clamp(0.0, 1.0));
+            }
+            j = next;
+        }
+    };
+    match (crossing(i, -1), crossing(i, 1)) {
+        (Some(left), Some(right)) => Some((left + right) / 2.0),
+        _ => Some(i as f64),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matching::Series;
+
+    fn rule() -> PassRule {
+        PassRule {
+            close: 0.2,
+            rise: 0.05,
+            side: 5,
+            balance: 0.2,
+            moving: 0.5,
+            smooth: 1,
+        }
+    }
+
+    /// One dimension of pose and one of speed: the pose at `x(i)`, its speed.
+    fn track(x: impl Fn(f64) -> f64, n: usize) -> (Vec<f32>, Vec<f32>) {
+        let pose: Vec<f32> = (0..n).map(|i| x(i as f64) as f32).collect();
+        let speed: Vec<f32> = (0..n)
+            .map(|i| ((x(i as f64 + 0.5) - x(i as f64 - 0.5)).abs() * 100.0) as f32)
+            .collect();
+        (pose, speed)
+    }
+
+    fn find(pose: &[f32], speed: &[f32], guess: f64) -> Option<f64> {
+        pass_through(
+            &Profile {
+                series: Series::new(pose, 1),
+                filled: &[],
+            },
+            &Profile {
+                series: Series::new(speed, 1),
+                filled: &[],
+            },
+            1,
+            &[0.3],
+            rule(),
+            guess,
+            30,
+        )
+    }
+
+    #[test]
+    fn a_pass_through_the_pose_is_found_between_frames() {
+        // Through 0.3 at frame 40.25, moving 0.02 per frame.
+        let (pose, speed) = track(|i| 0.3 + 0.02 * (i - 40.25), 100);
+        let at = find(&pose, &speed, 50.0).unwrap();
+        assert!((at - 40.25).abs() < 0.05, "{at}");
+    }
+
+    #[test]
+    fn leaving_a_held_pose_is_not_a_pass() {
+        // Held at 0.3 until frame 40, then away.
+        let (pose, speed) = track(|i| 0.3 + 0.02 * (i - 40.0).max(0.0), 100);
+        assert_eq!(find(&pose, &speed, 45.0), None);
+    }
+
+    #[test]
+    fn a_step_towards_the_pose_before_moving_away_is_not_a_pass() {
+        // Comes 0.1 closer over 10 frames, then leaves 10 times as fast.
+        let (pose, speed) = track(
+            |i| {
+                if i < 40.0 {
+                    0.3 + 0.01 * (40.0 - i).min(10.0)
+                } else {
+                    0.3 + 0.1 * (i - 40.0)
+                }
+            },
+            100,
+        );
+        assert_eq!(find(&pose, &speed, 45.0), None);
+    }
+
+    #[test]
+    fn a_side_not_seen_is_no_rise() {
+        let (pose, speed) = track(|i| 0.3 + 0.02 * (i - 40.25), 100);
+        let mut filled = vec![0u64; 100];
+        for f in &mut filled[25..36] {
+            *f = 1;
+        }
+        let at = pass_through(
+            &Profile {
+                series: Series::new(&pose, 1),
+                filled: &filled,
+            },
+            &Profile {
+                series: Series::new(&speed, 1),
+                filled: &[],
+            },
+            1,
+            &[0.3],
+            rule(),
+            45.0,
+            30,
+        );
+        assert_eq!(at, None);
+    }
+
+    #[test]
+    fn a_pose_passed_far_from_the_target_is_not_a_pass() {
+        let (pose, speed) = track(|i| 0.3 + 0.5 + 0.02 * (i - 40.0).abs(), 100);
+        assert_eq!(find(&pose, &speed, 45.0), None);
+    }
+}

@@ -1,0 +1,347 @@
+//! The decimal numbers motion-capture text files hold (`-123.4`, `0.008333`), parsed
+//! in one pass with the same bits as the correctly rounded parser they stand in for
+//! (fast-float), and a refusal for anything else, which the caller then hands to
+//! that parser.
+//!
+//! Written by hand because no crate offers a fused "parse a plain decimal and tell
+//! me where it ended" that is also exact: fast-float's own fast path is this one
+//! (Clinger's), behind a general front end that costs more than the arithmetic on
+//! cells of six or seven characters.
+//!
+//! Exactness: a mantissa m below 2^53 and a power 10^d with d <= 22 are both exact
+//! in f64, and one IEEE division rounds correctly, so m / 10^d is the correctly
+//! rounded f64 of the decimal. For f32 that f64 is rounded again, which is exact
+//! unless the f64 fell exactly on a midpoint between two f32 (the only place where
+//! rounding twice can differ from rounding once: every such midpoint is an f64, so
+//! no midpoint lies strictly between the decimal and its nearest f64); those, and
+//! f32 subnormals, are refused.
+
+/// 10^0 ..= 10^22, each exact in f64.
+const POWERS: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a plain decimal `-?[0-9]+(.[0-9]+)?` at the start of `bytes`; returns the
+/// value and the number of bytes it took, or `None` when the text is not of that
+/// form within its first bytes or has too many digits to be exact here. What
+/// follows the number is the caller's business (a separator, the line's end).
+#[inline(always)]
+pub(crate) fn parse_f64_prefix(bytes: &[u8]) -> Option<(f64, usize)> {
+    parse_parts_prefix(bytes).map(|(parts, used)| (parts.value(), used))
+}
+
+/// A decimal as its digits and point, before the division that makes it a number:
+/// a row's cells are found first and divided after, in a loop of their own, so that
+/// no cell's scan waits behind the previous cell's division.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Parts {
+    mantissa: u64,
+    /// Digits after the point; [`Parts::EXACT`] when `mantissa` holds a value's bits.
+    decimals: u8,
+    negative: bool,
+}
+
+impl Parts {
+    const EXACT: u8 = u8::MAX;
+
+    /// A value found some other way, kept as it is.
+    pub fn exact(value: f64) -> Parts {
+        Parts {
+            mantissa: value.to_bits(),
+            decimals: Self::EXACT,
+            negative: false,
+        }
+    }
+
+    /// The correctly rounded f64 (see the module comment).
+    #[inline(always)]
+    pub fn value(self) -> f64 {
+        if self.decimals == Self::EXACT {
+            return f64::from_bits(self.mantissa);
+        }
+        let value = self.mantissa as f64 / POWERS[usize::from(self.decimals).min(22)];
+        f64::from_bits(value.to_bits() | (u64::from(self.negative) << 63))
+    }
+}
+
+/// [`parse_f64_prefix`] up to the division.
+#[inline(always)]
+pub(crate) fn parse_parts_prefix(bytes: &[u8]) -> Option<(Parts, usize)> {
+    if bytes.len() >= SWAR_BYTES
+        && let Some(parsed) = parse_swar(bytes)
+    {
+        return Some(parsed);
+    }
+    parse_scalar(bytes)
+}
+
+/// What [`parse_swar`] may read: a sign, 8 bytes of integer part, the point and 8
+/// bytes of fraction.
+const SWAR_BYTES: usize = 18;
+
+/// 10^0 ..= 10^7 as integers.
+const POWERS_U64: [u64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000];
+
+/// [`parse_scalar`] without a branch that depends on the digits: the integer and
+/// the fraction (up to 7 digits each) are found and converted 8 bytes at a time in a
+/// 64-bit register (SWAR), so that numbers of varying length do not mispredict.
+/// `None` for anything else, left to the scalar loop.
+#[inline(always)]
+fn parse_swar(bytes: &[u8]) -> Option<(Parts, usize)> {
+    let negative = bytes[0] == b'-';
+    let start = usize::from(negative);
+    let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap_or([0; 8]));
+    let int_word = word(start);
+    let int_digits = digit_run(int_word);
+    if int_digits == 0 || int_digits == 8 {
+        return None;
+    }
+    let int = digits_value(int_word, int_digits);
+    let after = start + int_digits;
+    let (mantissa, decimals, used) = if bytes[after] == b'.' {
+        let frac_word = word(after + 1);
+        let frac_digits = digit_run(frac_word);
+        if frac_digits == 0 || frac_digits == 8 {
+            return None;
+        }
+        (
+            int * POWERS_U64[frac_digits] + digits_value(frac_word, frac_digits),
+            frac_digits,
+            after + 1 + frac_digits,
+        )
+    } else {
+        (int, 0, after)
+    };
+    // At most 14 digits: below 2^53, and 10^7 at most: both exact.
+    let parts = Parts {
+        mantissa,
+        decimals: decimals as u8,
+        negative,
+    };
+    Some((parts, used))
+}
+
+/// How many of a word's bytes, from its first (lowest), are ASCII digits (8: all).
+#[inline(always)]
+fn digit_run(word: u64) -> usize {
+    const THREES: u64 = 0x3030_3030_3030_3030;
+    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
+    // A digit has high nibble 3 and stays in it when 6 is added; a carry out of a
+    // byte only reaches bytes after the first that is no digit.
+    let high = word & HIGH;
+    let plus_six = word.wrapping_add(0x0606_0606_0606_0606) & HIGH;
+    let off = (high ^ THREES) | (plus_six ^ THREES);
+    let marks = (off | (off << 1) | (off << 2) | (off << 3)) & 0x8080_8080_8080_8080;
+    (marks.trailing_zeros() / 8) as usize
+}
+
+/// The value of a word's first `digits` bytes (1 to 7 ASCII digits, the first the
+/// most significant), by Lemire's eight-digit multiplication.
+#[inline(always)]
+fn digits_value(word: u64, digits: usize) -> u64 {
+    let values = word.wrapping_sub(0x3030_3030_3030_3030) & ((1u64 << (8 * digits)) - 1);
+    // Leading zeros in front: the digits move to the word's last bytes.
+    let v = values << (8 * (8 - digits));
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let low = (v & 0x0000_00FF_0000_00FF).wrapping_mul(0x000F_4240_0000_0064);
+    let high = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(0x0000_2710_0000_0001);
+    low.wrapping_add(high) >> 32
+}
+
+/// The plain decimal parser, a byte at a time.
+#[inline]
+fn parse_scalar(bytes: &[u8]) -> Option<(Parts, usize)> {
+    let mut i = 0;
+    let negative = bytes.first() == Some(&b'-');
+    if negative {
+        i = 1;
+    }
+    let start = i;
+    let mut mantissa: u64 = 0;
+    while let Some(&b) = bytes.get(i) {
+        let digit = b.wrapping_sub(b'0');
+        if digit > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
+        i += 1;
+    }
+    let int_digits = i - start;
+    if int_digits == 0 {
+        return None;
+    }
+    let mut decimals = 0;
+    if bytes.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        while let Some(&b) = bytes.get(i) {
+            let digit = b.wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
+            i += 1;
+        }
+        decimals = i - frac_start;
+        if decimals == 0 {
+            return None;
+        }
+    }
+    // 19 digits never overflow a u64; the test below then bounds the value itself.
+    if int_digits + decimals > 19 || mantissa > (1u64 << 53) || decimals > 22 {
+        return None;
+    }
+    let parts = Parts {
+        mantissa,
+        decimals: decimals as u8,
+        negative,
+    };
+    Some((parts, i))
+}
+
+/// [`parse_f64_prefix`] rounded to f32 with the bits of a correctly rounded f32
+/// parse, or `None` where rounding twice could differ (see the module comment).
+#[inline]
+pub(crate) fn parse_f32_prefix(bytes: &[u8]) -> Option<(f32, usize)> {
+    let (value, used) = parse_f64_prefix(bytes)?;
+    let magnitude = value.abs();
+    // Below f32's smallest normal number (but not zero) the midpoints are spaced
+    // differently; above 2^127 lies overflow. Neither is a marker coordinate.
+    if magnitude != 0.0 && !(f64::from(f32::MIN_POSITIVE)..1.7e38).contains(&magnitude) {
+        return None;
+    }
+    // An f32 keeps 24 of the f64's 53 significand bits: the 29 dropped bits at
+    // exactly one half are a midpoint between two f32.
+    if value.to_bits() & 0x1FFF_FFFF == 0x1000_0000 {
+        return None;
+    }
+    Some((value as f32, used))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reference_f64(text: &str) -> f64 {
+        fast_float2::parse::<f64, _>(text).unwrap()
+    }
+
+    #[test]
+    fn plain_decimals_have_the_correctly_rounded_bits() {
+        for text in [
+            "0",
+            "-0",
+            "0.0",
+            "-0.0",
+            "1",
+            "12.5",
+            "-123.4",
+            "0.008333",
+            "1002.4",
+            "999999.9",
+            "0.1",
+            "0.3",
+            "7.000000000000001",
+            "9007199254740992",
+            "123456789.1234567",
+            "1.7976",
+            "-80.3",
+            "00012.50",
+        ] {
+            let (value, used) = parse_f64_prefix(text.as_bytes()).unwrap();
+            assert_eq!(used, text.len(), "{text}");
+            assert_eq!(value.to_bits(), reference_f64(text).to_bits(), "{text}");
+            if let Some((v32, _)) = parse_f32_prefix(text.as_bytes()) {
+                let reference = fast_float2::parse::<f32, _>(text).unwrap();
+                assert_eq!(v32.to_bits(), reference.to_bits(), "{text}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_word_at_a_time_parser_agrees_with_the_byte_at_a_time_one() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let alphabet = b"0123456789.-,e+ \t\n/:";
+        for _ in 0..300_000 {
+            let len = (next() % 20) as usize;
+            let mut text: Vec<u8> = (0..len)
+                .map(|_| {
+                    let r = next();
+                    if r % 3 == 0 {
+                        alphabet[(r >> 8) as usize % alphabet.len()]
+                    } else {
+                        b'0' + (r >> 8) as u8 % 10
+                    }
+                })
+                .collect();
+            text.extend_from_slice(b",0.5,-12.25,7,\n");
+            assert_eq!(
+                parse_f64_prefix(&text).map(|(v, n)| (v.to_bits(), n)),
+                parse_scalar(&text).map(|(p, n)| (p.value().to_bits(), n)),
+                "{}",
+                String::from_utf8_lossy(&text)
+            );
+        }
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234.5,x")), 4);
+        assert_eq!(digits_value(u64::from_le_bytes(*b"1234.5,x"), 4), 1234);
+        assert_eq!(digits_value(u64::from_le_bytes(*b"9876543,"), 7), 9_876_543);
+    }
+
+    #[test]
+    fn anything_else_is_refused_or_stops_at_the_first_foreign_byte() {
+        for text in [
+            "",
+            "-",
+            ".5",
+            "1.",
+            "+1",
+            "nan",
+            "1e5x",
+            "12345678901234567890",
+            "9007199254740993",
+        ] {
+            let parsed = parse_f64_prefix(text.as_bytes());
+            assert!(
+                parsed.is_none() || parsed.unwrap().1 < text.len(),
+                "{text}: {parsed:?}"
+            );
+        }
+        assert_eq!(parse_f64_prefix(b"12.5,3"), Some((12.5, 4)));
+        assert_eq!(parse_f64_prefix(b"1e5"), Some((1.0, 1)));
+    }
+
+    #[test]
+    fn f32_midpoints_are_refused_not_rounded_twice() {
+        // 1 + 2^-24 is exactly halfway between the f32 1.0 and its successor.
+        let midpoint = "1.000000059604644775390625";
+        assert!(parse_f64_prefix(midpoint.as_bytes()).is_none()); // 25 digits
+        // A random sweep: wherever the fast path answers, it agrees with fast-float.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let digits = (state % 9_999_999_999) as i64 - 4_999_999_999;
+            let decimals = (state >> 40) as usize % 9;
+            let text = format!("{}", digits as f64 / 10f64.powi(decimals as i32));
+            if let Some((v, used)) = parse_f32_prefix(text.as_bytes())
+                && used == text.len()
+            {
+                let reference = fast_float2::parse::<f32, _>(&text).unwrap();
+                assert_eq!(v.to_bits(), reference.to_bits(), "{text}");
+            }
+            if let Some((v, used)) = parse_f64_prefix(text.as_bytes())
+                && used == text.len()
+            {
+                assert_eq!(v.to_bits(), reference_f64(&text).to_bits(), "{text}");
+            }
+        }
+    }
+}
