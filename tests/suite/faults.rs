@@ -8,8 +8,9 @@
 //! Waits are bounded and poll the state; nothing asserts on timing. The folder
 //! deleted and made again is in tests/watch_e2e.rs.
 
-mod support;
-
+use crate::util::live::{
+    Live, capture_folder, drop_in, fingerprint, report_on_disk, row, rows, sample_session, settled,
+};
 use furi::app::config::WatchSettings;
 use furi::app::gate::WorkerGate;
 use furi::report::{self, Report};
@@ -17,9 +18,6 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt, symlink};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
-use support::{
-    Live, capture_folder, drop_in, fingerprint, report_on_disk, row, rows, sample_session, settled,
-};
 
 fn furi(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_furi"))
@@ -36,7 +34,7 @@ fn is_root() -> bool {
 fn the_capture_folder_is_never_written() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("capture");
-    support::copy_tree(&support::samples(), &dir);
+    crate::util::live::copy_tree(&crate::util::samples(), &dir);
     let before = fingerprint(&dir);
     let sessions = before
         .keys()
@@ -467,7 +465,12 @@ fn a_file_that_cannot_be_read_is_an_error_on_its_row() {
     let out = Command::new(setpriv)
         .args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"])
         .arg(&test_exe)
-        .args(["--exact", "unreadable_child", "--ignored", "--nocapture"])
+        .args([
+            "--exact",
+            "faults::unreadable_child",
+            "--ignored",
+            "--nocapture",
+        ])
         .env("FURI_UNREADABLE_DIR", dir)
         .env("HOME", "/tmp")
         .env_remove("XDG_STATE_HOME")
@@ -525,7 +528,7 @@ fn report_writer_child() {
 
 /// Two reports that differ in size (about 1 and 2 MB) and content.
 fn report_versions() -> Vec<Report> {
-    let samples = support::samples();
+    let samples = crate::util::samples();
     let story = furi::story::load_story(
         &samples.join("teacher/fuji_musume"),
         &furi::analysis::Options::default(),
@@ -560,7 +563,12 @@ fn a_report_write_killed_at_any_moment_leaves_old_or_new() {
     let mut x = 0x9e37_79b9u32;
     for _ in 0..25 {
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "report_writer_child", "--ignored", "--nocapture"])
+            .args([
+                "--exact",
+                "faults::report_writer_child",
+                "--ignored",
+                "--nocapture",
+            ])
             .env("FURI_REPORT_TARGET", &target)
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())

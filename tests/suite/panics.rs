@@ -6,13 +6,13 @@
 //!
 //! The TUI runs in a real pseudo-terminal made by util-linux's `script`.
 
-mod support;
-
+use crate::util::live::{
+    Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session, settled,
+};
 use furi::app::config::WatchSettings;
 use furi::report::Report;
 use std::path::Path;
 use std::process::Command;
-use support::{Live, capture_folder, drop_in, report_on_disk, row, rows, sample_session, settled};
 
 const TAKES: [&str; 3] = ["s1_take1.csv", "s2_take1.csv", "s3_take1.csv"];
 
@@ -108,7 +108,12 @@ fn a_panic_in_a_worker_is_an_error_on_its_row_and_the_watcher_goes_on() {
         return;
     }
     let out = Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "worker_panic_child", "--ignored", "--nocapture"])
+        .args([
+            "--exact",
+            "panics::worker_panic_child",
+            "--ignored",
+            "--nocapture",
+        ])
         .env("FURI_FORCE_PANIC", "worker:s2_take1.csv")
         .env("RUST_BACKTRACE", "0")
         .output()

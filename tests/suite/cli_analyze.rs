@@ -1,7 +1,6 @@
 //! `furi analyze` and `furi angles` as a user runs them.
 
-mod common;
-use common::*;
+use crate::util::*;
 
 #[test]
 fn analyze_json_has_the_contract_keys() {

@@ -3,8 +3,6 @@
 //! here with a few lines of tab splitting, so that these tests do not wait for the
 //! TRC and C3D readers).
 
-mod common;
-
 use furi::angles::{joint_angle, triangle_normal};
 use furi::body_frame::{BodyMotion, WaistFrame};
 use furi::marker_set::{Role, presets};
@@ -15,7 +13,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 
 fn real_dir() -> PathBuf {
-    common::real_dir()
+    crate::util::real_dir()
 }
 
 fn expected() -> serde_json::Value {

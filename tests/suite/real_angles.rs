@@ -8,8 +8,6 @@
 //! identified), the Motive tennis serve C3D (Plug-in Gait, metres, z up) and the
 //! Nexus 2.4 upper-body trial (no preset fits).
 
-mod common;
-
 use furi::analysis::{Options, prepare};
 use furi::angles::{self, AngleKind};
 use furi::body_frame::WaistFrame;
@@ -24,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn real(name: &str) -> PathBuf {
-    common::real(name)
+    crate::util::real(name)
 }
 
 fn phoenix_markers() -> PathBuf {

@@ -3,15 +3,12 @@
 //! capture folder (its furi.toml, the story from the session's folder, a whole
 //! folder at once), and the problems that used to pass in silence.
 
-mod common;
-mod support;
-
-use common::{furi, json_of, samples, stdout_of};
+use crate::util::live::copy_tree;
+use crate::util::{furi, json_of, samples, stdout_of};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-use support::copy_tree;
 
 /// A copy of the bundled samples (teacher, sessions, ground truth) under `dir/samples`.
 fn samples_copy(dir: &Path) -> PathBuf {
@@ -76,9 +73,9 @@ fn wait_for(what: &str, ok: impl Fn() -> bool) {
     let start = Instant::now();
     while !ok() {
         assert!(
-            start.elapsed() < support::WAIT,
+            start.elapsed() < crate::util::live::WAIT,
             "{what}: not after {:?}",
-            support::WAIT
+            crate::util::live::WAIT
         );
         std::thread::sleep(Duration::from_millis(100));
     }
@@ -555,14 +552,14 @@ fn teacher_files_problems_are_warned() {
 #[test]
 fn a_writer_pausing_between_chunks_never_makes_an_error() {
     use furi::app::config::WatchSettings;
-    let tmp = support::capture_folder();
+    let tmp = crate::util::live::capture_folder();
     let dir = tmp.path().to_path_buf();
     std::fs::write(dir.join("furi.toml"), "[watch]\nsettle = 0.5\n").unwrap();
-    let live = support::Live::start(WatchSettings::new(&dir));
+    let live = crate::util::live::Live::start(WatchSettings::new(&dir));
     live.wait_until("the settle time is read", |app| {
         app.sessions.settle() == Duration::from_millis(500)
     });
-    let bytes = support::sample_session("fuji_musume", "s1_take1.csv");
+    let bytes = crate::util::live::sample_session("fuji_musume", "s1_take1.csv");
     // Cut in the middle of a row: the first half does not parse.
     let mut cut = bytes.len() / 2;
     while bytes[cut] != b',' {
@@ -578,7 +575,8 @@ fn a_writer_pausing_between_chunks_never_makes_an_error() {
     file.write_all(&bytes[cut..]).unwrap();
     drop(file);
     live.wait_until("the whole take analysed", |app| {
-        support::settled(app, 1) && support::rows(app)[0].report_size == Some(bytes.len() as u64)
+        crate::util::live::settled(app, 1)
+            && crate::util::live::rows(app)[0].report_size == Some(bytes.len() as u64)
     });
     let log = live.log();
     assert!(

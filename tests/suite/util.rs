@@ -1,5 +1,7 @@
-//! What the integration tests share: the bundled samples and the built binary.
-#![allow(dead_code)]
+//! What the integration tests share: the bundled samples, the real files copied
+//! into the repository and the built binary; [`live`] runs the app without a terminal.
+
+pub mod live;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -7,8 +7,6 @@
 //! 0 in stored order; C3D `first_frame` is ezc3d's, which counts from 0, where the
 //! C3D header (and `meta.first_frame`) counts from 1.
 
-mod common;
-
 use furi::readers::{self, ReadOptions};
 use furi::recording::Recording;
 use furi::units::Frame;
@@ -18,7 +16,7 @@ use std::path::{Path, PathBuf};
 /// The folder of real files. Its absence is a failure, not a skip: these tests are
 /// the only check of the readers on real exports.
 fn real_dir() -> PathBuf {
-    common::real_dir()
+    crate::util::real_dir()
 }
 
 fn expected() -> serde_json::Map<String, Value> {

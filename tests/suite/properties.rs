@@ -4,8 +4,6 @@
 //! stays fast (`FURI_PROPTEST_CASES=N` searches longer; the fuzz targets in fuzz/
 //! far longer still).
 
-mod common;
-
 use furi::analysis::{Options, prepare_recording};
 use furi::app::config::parse_furi_toml;
 use furi::marker_set::MarkerSet;
@@ -28,7 +26,7 @@ fn cases(default: u32) -> u32 {
 const EXTENSIONS: [&str; 6] = ["csv", "trc", "c3d", "tsv", "bvh", "txt"];
 
 fn real(name: &str) -> PathBuf {
-    common::real(name)
+    crate::util::real(name)
 }
 
 /// A fixture of tests/data (QTM TSV and BVH written from the formats' documentation).

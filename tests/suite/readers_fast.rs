@@ -5,8 +5,6 @@
 //! zeros). Where the fast reader hands a file over, the answer must still be the
 //! reference's, error messages included.
 
-mod common;
-
 use furi::readers::{ReadOptions, native_csv, trc};
 use furi::recording::Recording;
 use proptest::prelude::*;
@@ -216,7 +214,7 @@ fn same_answer_trc(bytes: &[u8], zeros_missing: bool, what: &str) {
 #[test]
 fn trc_files_and_oddities_read_to_the_reference_bits() {
     // The real TRC exports the other reader tests use.
-    let real = common::real_dir();
+    let real = crate::util::real_dir();
     let mut seen = 0;
     for entry in std::fs::read_dir(&real).expect("tests/data/real is in the repository") {
         let path = entry.unwrap().path();

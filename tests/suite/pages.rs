@@ -5,22 +5,26 @@
 //! `cargo run` does with samples/), where the teacher's files must still be found
 //! for the stick figures.
 
-mod support;
-
+use crate::util::live::{Live, rows};
 use furi::app::config::WatchSettings;
 use furi::app::event::AppEvent;
 use furi::report::Report;
 use ratatui::crossterm::event::{Event, KeyCode, KeyEvent};
 use std::path::{Path, PathBuf};
-use support::{Live, rows};
 
 /// The samples copied into a folder under target/, named relative to the working
 /// folder of the tests (the package root).
 fn relative_samples() -> (tempfile::TempDir, PathBuf) {
     let tmp = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
     let dir = tmp.path().join("capture");
-    support::copy_tree(&support::samples().join("teacher"), &dir.join("teacher"));
-    support::copy_tree(&support::samples().join("sessions"), &dir.join("sessions"));
+    crate::util::live::copy_tree(
+        &crate::util::samples().join("teacher"),
+        &dir.join("teacher"),
+    );
+    crate::util::live::copy_tree(
+        &crate::util::samples().join("sessions"),
+        &dir.join("sessions"),
+    );
     let cwd = std::env::current_dir().unwrap();
     let relative = dir
         .strip_prefix(&cwd)
@@ -156,7 +160,7 @@ fn every_sample_session_gets_a_page_with_every_part_and_every_student_one_page()
     // Kept under target/ to be looked at.
     let kept = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pages");
     let _ = std::fs::remove_dir_all(&kept);
-    support::copy_tree(&reports, &kept);
+    crate::util::live::copy_tree(&reports, &kept);
     assert_eq!(students.len(), 6, "{students:?}");
     for (student, takes) in &students {
         let html = std::fs::read_to_string(student).unwrap();

@@ -1,8 +1,7 @@
 //! `furi report` (one session's page from the command line) and `furi plot` (a
 //! report's figures as SVG files), as a user runs them.
 
-mod common;
-use common::*;
+use crate::util::*;
 use std::path::Path;
 
 fn svg_names(dir: &Path) -> Vec<String> {

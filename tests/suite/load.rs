@@ -10,15 +10,13 @@
 //! - `soak_a_session_every_few_seconds_for_ten_minutes` (ten minutes; its length in
 //!   seconds from `FURI_SOAK_SECS`, at least 600 unless set lower by hand).
 
-mod support;
-
+use crate::util::live::{Live, capture_folder, row, rows, sample_session};
 use furi::app::config::WatchSettings;
 use furi::app::event::AppEvent;
 use ratatui::crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use support::{Live, capture_folder, row, rows, sample_session};
 
 /// The sample sessions of fuji_musume, to copy under many names.
 fn takes() -> Vec<Vec<u8>> {
@@ -201,7 +199,7 @@ fn a_twenty_minute_session_written_in_64k_chunks_over_30s_is_analysed_once() {
     live.stop();
     // While it was written it only ever waited: never queued, never analysed half-way.
     assert!(seen.iter().all(|s| s == "waiting"), "{seen:?}");
-    let report = support::report_on_disk(dir, "fuji_musume", "long").unwrap();
+    let report = crate::util::live::report_on_disk(dir, "fuji_musume", "long").unwrap();
     assert_eq!(report.session.frames, rec.frame_count());
     eprintln!(
         "{} bytes in {} chunks written in {:.1} s; report {:.1} s after the start ({} furi found)",
@@ -237,7 +235,7 @@ fn soak_a_session_every_few_seconds_for_ten_minutes() {
     let mut i = 0usize;
     while start.elapsed() < Duration::from_secs(secs) {
         let path = folder.join(format!("soak{i:04}.csv"));
-        support::drop_in(&path, &takes[i % takes.len()]);
+        crate::util::live::drop_in(&path, &takes[i % takes.len()]);
         dropped.push(path);
         if dropped.len() > keep {
             std::fs::remove_file(&dropped[dropped.len() - keep - 1]).unwrap();
@@ -246,8 +244,8 @@ fn soak_a_session_every_few_seconds_for_ten_minutes() {
         if start.elapsed() >= next_sample {
             samples.push((
                 start.elapsed().as_secs(),
-                support::rss_kib(),
-                support::open_fds(),
+                crate::util::live::rss_kib(),
+                crate::util::live::open_fds(),
             ));
             next_sample += Duration::from_secs(30);
         }
@@ -259,8 +257,8 @@ fn soak_a_session_every_few_seconds_for_ten_minutes() {
     });
     samples.push((
         start.elapsed().as_secs(),
-        support::rss_kib(),
-        support::open_fds(),
+        crate::util::live::rss_kib(),
+        crate::util::live::open_fds(),
     ));
     let log = live.log();
     let analysed: usize = log.analysed.values().sum();

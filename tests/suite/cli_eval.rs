@@ -1,7 +1,6 @@
 //! `furi eval` and `furi compare` as a user runs them on the samples.
 
-mod common;
-use common::*;
+use crate::util::*;
 
 #[test]
 fn eval_json_reports_errors_and_presence() {

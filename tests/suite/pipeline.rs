@@ -1,8 +1,7 @@
 //! The whole pipeline on the bundled samples: accuracy against ground truth, and
 //! invariance to where the dancer stands, which way they face and their size.
 
-mod common;
-use common::*;
+use crate::util::*;
 
 use furi::analysis::{Options, analyze_session, prepare_recording};
 use furi::evaluation::evaluate;

@@ -5,8 +5,6 @@
 //! The renderings are also written as PNG under the target folder
 //! (`target/tmp/figures/`), to be looked at.
 
-mod common;
-
 use furi::analysis::{Options, analyze_prepared, prepare};
 use furi::body_frame::BodyPos;
 use furi::figures::chart::{Chart, Layer, Series};
@@ -102,7 +100,7 @@ fn mean(v: &[f64]) -> f64 {
 
 /// The first session of the samples with its report and poses.
 fn sample() -> (Report, SessionFigures, Options) {
-    let (session, teacher) = common::first_session();
+    let (session, teacher) = crate::util::first_session();
     let options = Options::default();
     let story = load_story(&teacher, &options).unwrap();
     let prepared = prepare(&session, &options).unwrap();

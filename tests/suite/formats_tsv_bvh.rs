@@ -6,8 +6,6 @@
 //! `furi convert --to c3d` of the real C3D files reads back to the values of their
 //! expected.json (ezc3d's).
 
-mod common;
-
 use furi::marker_set::presets;
 use furi::readers;
 use furi::recording::{Format, Recording};
@@ -35,7 +33,8 @@ const TSV_VARIANTS: [&str; 4] = [
 #[test]
 fn every_tsv_variant_reads_to_the_sample_it_was_made_from() {
     let sample =
-        readers::read_path(&common::samples().join("sessions/fuji_musume/s1_take1.csv")).unwrap();
+        readers::read_path(&crate::util::samples().join("sessions/fuji_musume/s1_take1.csv"))
+            .unwrap();
     for name in TSV_VARIANTS {
         let rec = read(name);
         assert_eq!(rec.meta.format, Format::QualisysTsv, "{name}");
@@ -72,7 +71,11 @@ fn six_dof_and_skeleton_exports_are_refused_by_the_binary_in_one_line() {
         ("qualisys/qtm_6dof.tsv", "6DOF (rigid body) export"),
         ("qualisys/qtm_skeleton.tsv", "skeleton export"),
     ] {
-        let out = common::furi().arg("info").arg(data(name)).output().unwrap();
+        let out = crate::util::furi()
+            .arg("info")
+            .arg(data(name))
+            .output()
+            .unwrap();
         assert_eq!(out.status.code(), Some(1), "{name}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -85,8 +88,8 @@ fn six_dof_and_skeleton_exports_are_refused_by_the_binary_in_one_line() {
 
 #[test]
 fn info_shows_the_tsv_header_facts_and_the_standing_pose_finds_z_up() {
-    let text = String::from_utf8(common::stdout_of(
-        common::furi().arg("info").arg(data(TSV_VARIANTS[0])),
+    let text = String::from_utf8(crate::util::stdout_of(
+        crate::util::furi().arg("info").arg(data(TSV_VARIANTS[0])),
     ))
     .unwrap();
     for wanted in [
@@ -100,8 +103,8 @@ fn info_shows_the_tsv_header_facts_and_the_standing_pose_finds_z_up() {
     ] {
         assert!(text.contains(wanted), "{wanted}: {text}");
     }
-    let json = common::json_of(
-        common::furi()
+    let json = crate::util::json_of(
+        crate::util::furi()
             .args(["info", "--json"])
             .arg(data(TSV_VARIANTS[1])),
     );
@@ -159,13 +162,13 @@ fn as_qtm_tsv(rec: &Recording, dir: &Path, name: &str) -> PathBuf {
 
 #[test]
 fn a_session_as_qtm_tsv_is_analysed_as_its_csv() {
-    let (session, story_dir) = common::first_session();
+    let (session, story_dir) = crate::util::first_session();
     let rec = readers::read_path(&session).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let tsv = as_qtm_tsv(&rec, dir.path(), "take.tsv");
     let analyse = |path: &Path| {
-        common::json_of(
-            common::furi()
+        crate::util::json_of(
+            crate::util::furi()
                 .args(["analyze", "--json", "--teacher"])
                 .arg(&story_dir)
                 .arg(path),
@@ -291,7 +294,11 @@ fn joints_are_where_forward_kinematics_puts_them_in_every_rotation_order() {
 #[test]
 fn the_virtual_waist_gives_body_frames_and_the_angles_of_the_skeleton() {
     for (name, ..) in BVH {
-        let out = common::stdout_of(common::furi().args(["angles", "--csv"]).arg(data(name)));
+        let out = crate::util::stdout_of(
+            crate::util::furi()
+                .args(["angles", "--csv"])
+                .arg(data(name)),
+        );
         let text = String::from_utf8(out).unwrap();
         let mut lines = text.lines();
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -325,8 +332,8 @@ fn the_virtual_waist_gives_body_frames_and_the_angles_of_the_skeleton() {
 
 #[test]
 fn info_shows_the_skeleton() {
-    let text = String::from_utf8(common::stdout_of(
-        common::furi().arg("info").arg(data(BVH[1].0)),
+    let text = String::from_utf8(crate::util::stdout_of(
+        crate::util::furi().arg("info").arg(data(BVH[1].0)),
     ))
     .unwrap();
     for wanted in [
@@ -361,8 +368,8 @@ fn tsv_and_bvh_convert_to_csv_trc_and_c3d_and_read_back() {
         let original = read(name);
         for (to, tolerance) in [("csv", 0.0051), ("trc", 0.0), ("c3d", 0.0)] {
             let out = dir.path().join(format!("out.{to}"));
-            common::stdout_of(
-                common::furi()
+            crate::util::stdout_of(
+                crate::util::furi()
                     .arg("convert")
                     .arg(data(name))
                     .args(["--to", to, "-o"])
@@ -382,13 +389,13 @@ fn tsv_and_bvh_convert_to_csv_trc_and_c3d_and_read_back() {
 
 /// The vertical axis `furi info` finds for a file.
 fn info_up(file: &Path) -> furi::recording::UpAxis {
-    let out = common::stdout_of(common::furi().arg("info").arg(file).arg("--json"));
+    let out = crate::util::stdout_of(crate::util::furi().arg("info").arg(file).arg("--json"));
     let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
     v["up"].as_str().unwrap().parse().unwrap()
 }
 
 fn real_dir() -> PathBuf {
-    common::real_dir()
+    crate::util::real_dir()
 }
 
 #[test]
@@ -404,8 +411,8 @@ fn real_c3d_files_converted_to_c3d_read_back_to_their_expected_values() {
         }
         let original = readers::read_path(&real_dir().join(name)).unwrap();
         let out = dir.path().join("out.c3d");
-        common::stdout_of(
-            common::furi()
+        crate::util::stdout_of(
+            crate::util::furi()
                 .arg("convert")
                 .arg(real_dir().join(name))
                 .args(["--to", "c3d", "-o"])

@@ -4,8 +4,7 @@
 //! drawing into ratatui's TestBackend. Tests look at the state through a mutex and
 //! send keys through the runtime's channel.
 
-#![allow(dead_code)]
-
+use super::samples;
 use furi::app::config::WatchSettings;
 use furi::app::event::{AppEvent, Outcome, WatchEvent, WorkerEvent};
 use furi::app::layout::CaptureLayout;
@@ -251,10 +250,6 @@ pub fn capture_folder() -> tempfile::TempDir {
     copy_tree(&samples().join("teacher"), &dir.path().join("teacher"));
     std::fs::create_dir_all(dir.path().join("sessions/fuji_musume")).unwrap();
     dir
-}
-
-pub fn samples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("samples")
 }
 
 /// A sample session's bytes.

@@ -1,7 +1,5 @@
 //! `furi info` and `furi convert`, run as the built binary on real files.
 
-mod common;
-
 use furi::readers;
 use furi::recording::Recording;
 use serde_json::Value;
@@ -9,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn real(name: &str) -> PathBuf {
-    common::real(name)
+    crate::util::real(name)
 }
 
 fn furi(args: &[&str]) -> Output {

@@ -5,8 +5,6 @@
 //! under sessions/), and their reports must appear. Waits are bounded (60 s), by
 //! polling the file system; nothing asserts on timing.
 
-mod support;
-
 use furi::app::config::WatchSettings;
 use furi::app::event::{AppEvent, WatchEvent};
 use furi::app::runtime::run_headless;
@@ -320,10 +318,10 @@ fn sessions_written_in_chunks_renamed_or_loose_get_reports() {
         let csv = std::fs::read_to_string(reports.join(format!("{stem}.csv"))).unwrap();
         assert_eq!(csv.lines().count(), 1 + report.furi.len(), "{csv}");
     }
-    let before = support::fingerprint(&dir);
+    let before = crate::util::live::fingerprint(&dir);
     watcher.stop();
     // Nothing but reports/ was written, and no temporary file is left there.
-    assert_eq!(support::fingerprint(&dir), before);
+    assert_eq!(crate::util::live::fingerprint(&dir), before);
     let leftovers: Vec<_> = std::fs::read_dir(&reports)
         .unwrap()
         .flatten()

@@ -10,8 +10,6 @@
 //! one measured today, so that a change that makes it worse fails; docs/matching.md's
 //! matching section gives both.
 
-mod common;
-
 use furi::analysis::{Options, analyze_session};
 use furi::readers::native_csv::write_with_precision;
 use furi::readers::read_path;
@@ -166,7 +164,7 @@ fn check(cases: &[Case], bounds: &Bounds) -> Vec<String> {
 }
 
 fn sample_cases() -> Vec<Case> {
-    let samples = common::samples();
+    let samples = crate::util::samples();
     let truth = furi::evaluation::read_ground_truth(&samples).unwrap();
     truth
         .sessions
