@@ -18,6 +18,7 @@ mod faults;
 mod figures;
 mod formats_tsv_bvh;
 mod kernel_paths;
+mod layering;
 mod load;
 mod metamorphic;
 mod operator;

@@ -523,7 +523,8 @@ fn present_result(
     let end_s = end_f / rate.0;
     let duration_s = end_s - start_s;
     let teacher_duration_s = reference.duration().0;
-    let score = against_teacher::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let score =
+        against_teacher::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
     FuriResult {
         name: reference.name.clone(),
         present: true,

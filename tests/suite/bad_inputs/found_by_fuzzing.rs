@@ -1,8 +1,8 @@
 //! Bad inputs: found by fuzzing (fuzz/).
 
-use super::*;
 use super::c3d::C3d;
 use super::trc::TRC_HEAD;
+use super::*;
 
 #[test]
 fn trc_frame_numbers_at_the_end_of_the_integers() {

@@ -1,7 +1,7 @@
 //! Bad inputs: marker sets and options.
 
-use super::*;
 use super::story::session;
+use super::*;
 
 #[test]
 fn an_unknown_preset() {

@@ -88,7 +88,11 @@ pub struct Correction {
 impl Correction {
     /// From the mean standing-pose waist markers. The left-right line is projected on
     /// the floor (eq 9); y is the vertical (eq 11); z the front (eq 12).
-    pub(crate) fn from_standing(back: Vec3, left: Vec3, right: Vec3) -> Result<Correction, AnalysisError> {
+    pub(crate) fn from_standing(
+        back: Vec3,
+        left: Vec3,
+        right: Vec3,
+    ) -> Result<Correction, AnalysisError> {
         let waist = WaistFrame::from_markers(back, left, right).map_err(|p| {
             AnalysisError::StandingPose(match p {
                 WaistProblem::Missing => {

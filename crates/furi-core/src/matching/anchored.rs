@@ -40,7 +40,11 @@ pub(crate) fn anchored_series(
 /// Closed-begin, open-end DTW of `segment` (which starts at the candidate start)
 /// against the whole `reference`, with the kernel's step pattern: the best
 /// normalised cost over the ends and the end offset.
-pub(crate) fn open_end_cost(segment: &[f32], reference: &[f32], dims: usize) -> Option<(f32, usize)> {
+pub(crate) fn open_end_cost(
+    segment: &[f32],
+    reference: &[f32],
+    dims: usize,
+) -> Option<(f32, usize)> {
     let (n, m) = (segment.len() / dims, reference.len() / dims);
     if n == 0 || m == 0 {
         return None;

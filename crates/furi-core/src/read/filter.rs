@@ -75,7 +75,11 @@ impl Butterworth {
     /// A low-pass of `order` per pass (even, at least 2) whose forward-backward run is
     /// at -3 dB at `cutoff`. Refuses a cut-off that is not positive or not below the
     /// Nyquist frequency (half the rate).
-    pub(crate) fn low_pass(cutoff: Hz, rate: Hz, order: usize) -> Result<Butterworth, AnalysisError> {
+    pub(crate) fn low_pass(
+        cutoff: Hz,
+        rate: Hz,
+        order: usize,
+    ) -> Result<Butterworth, AnalysisError> {
         if !rate.is_usable() {
             return Err(AnalysisError::Invalid(format!(
                 "low-pass filter: frame rate {} is not usable",

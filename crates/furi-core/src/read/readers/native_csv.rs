@@ -252,7 +252,10 @@ pub fn read_stream_fast(
 /// time, so that a long take is never held in memory as text; room for the samples is
 /// reserved once (never touched beyond what the file fills), instead of growing by
 /// doubling, which would hold two copies at the peak.
-pub(crate) fn read_from_sized(source: impl std::io::Read, size_hint: u64) -> Result<Recording, ReadError> {
+pub(crate) fn read_from_sized(
+    source: impl std::io::Read,
+    size_hint: u64,
+) -> Result<Recording, ReadError> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
