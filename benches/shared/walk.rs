@@ -3,7 +3,7 @@
 /// A random walk of `frames` x `dims` from a splitmix64 stream (smooth like motion
 /// capture, so the recurrence's choices are not degenerate), reflected at +-`bound`
 /// (an infinite bound: the plain walk).
-pub fn walk(frames: usize, dims: usize, seed: u64, bound: f32) -> Vec<f32> {
+pub(crate) fn walk(frames: usize, dims: usize, seed: u64, bound: f32) -> Vec<f32> {
     let mut state = seed;
     let mut next = move || {
         state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct AnalyzeArgs {
+pub(crate) struct AnalyzeArgs {
     /// The student's session file; or a capture folder (or a folder in its sessions/),
     /// to analyse every session in it with a one-line summary each.
     pub session: PathBuf,
@@ -25,7 +25,7 @@ pub struct AnalyzeArgs {
     pub analysis: AnalysisArgs,
 }
 
-pub fn run(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
     if args.session.is_dir() {
         return run_folder(args);
     }
@@ -240,7 +240,7 @@ fn signed(v: f64, decimals: usize) -> String {
 }
 
 /// The human-readable furi table (the warnings go to standard error).
-pub fn table(report: &Report) -> String {
+pub(super) fn table(report: &Report) -> String {
     let mut out = format!(
         "{}  story {}  {:.2} s at {} Hz  markers {}  score {:.0}\n\n",
         report.session.file,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct AnglesArgs {
+pub(crate) struct AnglesArgs {
     /// A marker file.
     pub file: PathBuf,
     /// One CSV row per frame (degrees); without it, a summary per angle.
@@ -17,7 +17,7 @@ pub struct AnglesArgs {
     pub prepare: PrepareArgs,
 }
 
-pub fn run(args: &AnglesArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &AnglesArgs) -> anyhow::Result<ExitCode> {
     let options = args.prepare.options_for(&args.file)?;
     let prepared = prepare(&args.file, &options)?;
     let stdout = std::io::stdout();

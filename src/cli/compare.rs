@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct CompareArgs {
+pub(crate) struct CompareArgs {
     /// The first take.
     pub take_a: PathBuf,
     /// The second take of the same student and story.
@@ -22,7 +22,7 @@ pub struct CompareArgs {
     pub analysis: AnalysisArgs,
 }
 
-pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     same_story(&args.take_a, &args.take_b)?;
     let options = args.analysis.options_for(&args.take_a)?;
     let story = super::load_teacher(&args.teacher, &options)?;

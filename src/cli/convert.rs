@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct ConvertArgs {
+pub(crate) struct ConvertArgs {
     /// A marker file of any supported format.
     pub file: PathBuf,
     /// The output format.
@@ -29,7 +29,7 @@ pub struct ConvertArgs {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ConvertTarget {
+pub(crate) enum ConvertTarget {
     /// furi's native CSV.
     Csv,
     /// TRC (tab separated, millimetres), as OpenSim reads it.
@@ -38,7 +38,7 @@ pub enum ConvertTarget {
     C3d,
 }
 
-pub fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
     let options = ReadOptions {
         zeros_missing: args.zeros_missing,
     };

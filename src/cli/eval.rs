@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct EvalArgs {
+pub(crate) struct EvalArgs {
     /// Capture folders with teacher/, sessions/ and ground_truth.json (a corpus's
     /// dev and test splits, the samples): each is evaluated and summed apart.
     #[arg(required = true)]
@@ -20,7 +20,7 @@ pub struct EvalArgs {
     pub analysis: AnalysisArgs,
 }
 
-pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let mut evaluations = Vec::with_capacity(args.dirs.len());
     for dir in &args.dirs {
         // Each capture folder with its own furi.toml, as the watcher reads it.

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct InfoArgs {
+pub(crate) struct InfoArgs {
     /// A marker file.
     pub file: PathBuf,
     /// Print one JSON object.
@@ -65,7 +65,7 @@ struct Missing {
     percent: f64,
 }
 
-pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let options = ReadOptions {
         zeros_missing: args.zeros_missing,
     };

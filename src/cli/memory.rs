@@ -11,7 +11,7 @@
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 const MMAP_THRESHOLD_BYTES: libc::c_int = 128 * 1024;
 
-pub fn give_freed_buffers_back() {
+pub(crate) fn give_freed_buffers_back() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets a malloc parameter; it is called first thing in main,
     // before any other thread exists.

@@ -6,7 +6,7 @@ mod compare;
 mod convert;
 mod eval;
 mod info;
-pub mod memory;
+pub(crate) mod memory;
 mod plot;
 mod report;
 mod samples;
@@ -26,13 +26,13 @@ use std::process::ExitCode;
 
 #[derive(Debug, Parser)]
 #[command(name = "furi", version, about = "Find each furi of a nihon buyo story in a student's motion capture and compare it with the teacher's.", long_about = None)]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// Watch a capture folder and show every session as it is recorded (the default, on the bundled samples).
     Watch(watch::WatchArgs),
     /// Find the story's furi in a session and compare them with the teacher's.
@@ -64,7 +64,7 @@ pub enum Command {
 /// folder is read with that folder's furi.toml (as the watcher reads it); each
 /// option given here overrides furi.toml's.
 #[derive(Debug, Clone, Args)]
-pub struct PrepareArgs {
+pub(crate) struct PrepareArgs {
     /// Marker set: a preset name (paper32, plug-in-gait, cmu41, xsens-mvn, bvh, bvh-xsens, bvh-neuron, bvh-rokoko) or a TOML file.
     #[arg(long, value_name = "PRESET|FILE")]
     pub markers: Option<String>,
@@ -88,7 +88,7 @@ pub struct PrepareArgs {
 /// Options shared by every command that analyses a session: how it is read, and the
 /// matching criterion.
 #[derive(Debug, Clone, Args)]
-pub struct AnalysisArgs {
+pub(crate) struct AnalysisArgs {
     #[command(flatten)]
     pub prepare: PrepareArgs,
     /// Matching criterion [default: features].
@@ -97,7 +97,7 @@ pub struct AnalysisArgs {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum CriterionArg {
+pub(crate) enum CriterionArg {
     /// Anchor-free features, one-pass subsequence DTW.
     Features,
     /// The paper's literal anchored-coordinates criterion on the best candidates.
@@ -106,7 +106,7 @@ pub enum CriterionArg {
 
 impl PrepareArgs {
     /// The options given here over `base` (furi.toml's, or the defaults).
-    pub fn over(&self, base: Options) -> anyhow::Result<Options> {
+    pub(crate) fn over(&self, base: Options) -> anyhow::Result<Options> {
         let mut o = base;
         if let Some(s) = self.standing {
             if !(s.is_finite() && s > 0.0) {
@@ -137,7 +137,7 @@ impl PrepareArgs {
 
     /// The options for a recording at `path`: its capture folder's furi.toml (unless
     /// `--no-config`), said on standard error, with the options given here over it.
-    pub fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
+    pub(crate) fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
         self.over(self.folder_base(path)?)
     }
 
@@ -162,13 +162,13 @@ impl PrepareArgs {
 
 impl AnalysisArgs {
     /// The options from the command line alone, over the defaults.
-    pub fn options(&self) -> anyhow::Result<Options> {
+    pub(crate) fn options(&self) -> anyhow::Result<Options> {
         self.with_criterion(self.prepare.over(Options::default())?)
     }
 
     /// The options for a session or capture folder at `path`: its furi.toml's, with
     /// the command line's over them ([`PrepareArgs::options_for`]).
-    pub fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
+    pub(crate) fn options_for(&self, path: &Path) -> anyhow::Result<Options> {
         self.with_criterion(self.prepare.options_for(path)?)
     }
 
@@ -185,7 +185,7 @@ impl AnalysisArgs {
 
 /// Reads the story and the session (at the same time) and analyses the one against
 /// the other.
-pub fn analyse(
+pub(crate) fn analyse(
     session: &Path,
     teacher: &Path,
     options: &Options,
@@ -201,7 +201,7 @@ pub fn analyse(
 
 /// A story folder's teacher files; a folder that holds story folders instead (a
 /// capture folder's `teacher/`) is an error that names them.
-pub fn load_teacher(dir: &Path, options: &Options) -> anyhow::Result<Story> {
+pub(crate) fn load_teacher(dir: &Path, options: &Options) -> anyhow::Result<Story> {
     match load_story(dir, options) {
         Ok(story) => Ok(story),
         Err(e) => {
@@ -242,7 +242,9 @@ fn story_folders(dir: &Path) -> Vec<String> {
 
 /// The capture folder a file is in, and the story of its folder under `sessions/`
 /// (None for a file directly there or elsewhere in the folder).
-pub fn capture_story(path: &Path) -> Option<(furi::app::layout::CaptureLayout, Option<String>)> {
+pub(crate) fn capture_story(
+    path: &Path,
+) -> Option<(furi::app::layout::CaptureLayout, Option<String>)> {
     use furi::app::layout::{CaptureLayout, Kind};
     let root = furi::app::config::capture_folder_of(path)?;
     let layout = CaptureLayout::new(&root);
@@ -255,7 +257,7 @@ pub fn capture_story(path: &Path) -> Option<(furi::app::layout::CaptureLayout, O
 }
 
 /// A preset name, or the path of a marker-set TOML file.
-pub fn load_marker_set(spec: &str) -> anyhow::Result<MarkerSet> {
+pub(crate) fn load_marker_set(spec: &str) -> anyhow::Result<MarkerSet> {
     let path = Path::new(spec);
     if presets::NAMES.contains(&spec) || !path.exists() {
         return presets::by_name(spec).map_err(anyhow::Error::msg);
@@ -267,7 +269,7 @@ pub fn load_marker_set(spec: &str) -> anyhow::Result<MarkerSet> {
 
 /// The bundled sample capture folder: `./samples` if there is one, else the one
 /// beside the sources furi was built from.
-pub fn bundled_samples() -> PathBuf {
+pub(crate) fn bundled_samples() -> PathBuf {
     let local = PathBuf::from("samples");
     if local.join("teacher").is_dir() {
         local
@@ -277,7 +279,7 @@ pub fn bundled_samples() -> PathBuf {
 }
 
 /// Writes to standard output; a reader that stops early (`| head`) is not an error.
-pub fn print_stdout(bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
+pub(crate) fn print_stdout(bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
     let written = stdout
@@ -287,14 +289,14 @@ pub fn print_stdout(bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
 }
 
 /// A write to standard output cut short because its reader stopped early is done.
-pub fn unless_reader_left(written: std::io::Result<()>) -> std::io::Result<()> {
+pub(crate) fn unless_reader_left(written: std::io::Result<()>) -> std::io::Result<()> {
     match written {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => other,
     }
 }
 
-pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+pub(crate) fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         None => watch::run(&watch::WatchArgs::on(bundled_samples())),
         Some(Command::Watch(args)) => watch::run(&args),

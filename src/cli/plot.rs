@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 #[derive(Debug, Args)]
-pub struct PlotArgs {
+pub(crate) struct PlotArgs {
     /// A furi report (`furi analyze --json`, or a JSON file of a reports/ folder).
     pub report: PathBuf,
     /// The folder to write the SVG figures into (made if needed).
@@ -25,7 +25,7 @@ pub struct PlotArgs {
 /// Writes every figure of a report's page as an SVG file. The stick figures need
 /// the session's and the teacher's files: when they cannot be found or read, the
 /// other figures are written and a warning says why.
-pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
     let path = &args.report;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;

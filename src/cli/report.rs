@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct ReportArgs {
+pub(crate) struct ReportArgs {
     /// The student's session file.
     pub session: PathBuf,
     /// The story folder with the teacher's furi, one file per furi.
@@ -23,7 +23,7 @@ pub struct ReportArgs {
 
 /// Analyses one session and writes its page, as the watcher writes it beside the
 /// report (without the link to the student's page, which only a reports folder has).
-pub fn run(args: &ReportArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     let options = args.analysis.options_for(&args.session)?;
     let (story, session, report) = super::analyse(&args.session, &args.teacher, &options)?;
     let figures = story_figures(&report, &session, &story);

@@ -4,14 +4,14 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct MakeSamplesArgs {
+pub(crate) struct MakeSamplesArgs {
     /// Folder to write the capture folder into (created if needed; only the files
     /// the generator makes are overwritten).
     #[arg(default_value = "samples")]
     pub out: PathBuf,
 }
 
-pub fn run(args: &MakeSamplesArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &MakeSamplesArgs) -> anyhow::Result<ExitCode> {
     let written = furi::synth::write_samples(&args.out)
         .with_context(|| format!("{}: cannot write the samples", args.out.display()))?;
     say_written(&written, &args.out);
@@ -34,7 +34,7 @@ fn say_written(written: &[PathBuf], dir: &std::path::Path) {
 }
 
 #[derive(Debug, Args)]
-pub struct MakeCorpusArgs {
+pub(crate) struct MakeCorpusArgs {
     /// Folder to write into: OUT/dev and OUT/test, each a capture folder with its
     /// ground_truth.json (created if needed; only the files the generator makes are
     /// overwritten).
@@ -51,7 +51,7 @@ pub struct MakeCorpusArgs {
     pub real: Option<PathBuf>,
 }
 
-pub fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
     use furi::synth::corpus::{Size, Split, write_corpus};
     let real = args.real.clone().unwrap_or_else(|| {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 #[derive(Debug, Args)]
-pub struct WatchArgs {
+pub(crate) struct WatchArgs {
     /// The capture folder (with teacher/ and sessions/).
     pub dir: PathBuf,
     /// Poll every SECS seconds instead of native file events (network shares).
@@ -21,7 +21,7 @@ pub struct WatchArgs {
 }
 
 impl WatchArgs {
-    pub fn on(dir: PathBuf) -> Self {
+    pub(crate) fn on(dir: PathBuf) -> Self {
         WatchArgs {
             dir,
             poll: None,
@@ -31,7 +31,7 @@ impl WatchArgs {
     }
 }
 
-pub fn run(args: &WatchArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &WatchArgs) -> anyhow::Result<ExitCode> {
     let poll = match args.poll {
         None => None,
         Some(s) if s.is_finite() && (0.05..=3600.0).contains(&s) => {

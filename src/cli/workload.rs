@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
-pub struct WorkloadArgs {
+pub(crate) struct WorkloadArgs {
     /// Folder to write `session.csv` and `teacher/` into.
     pub out: PathBuf,
     /// Session length, seconds.
@@ -23,7 +23,7 @@ pub struct WorkloadArgs {
 
 /// Writes a synthetic benchmark workload: one long session and a story of three
 /// references (32 markers), for timing `furi analyze` as a whole process.
-pub fn run(args: &WorkloadArgs) -> anyhow::Result<ExitCode> {
+pub(super) fn run(args: &WorkloadArgs) -> anyhow::Result<ExitCode> {
     let rate = Hz(args.rate);
     let teacher = args.out.join("teacher");
     std::fs::create_dir_all(&teacher)?;

@@ -1,19 +1,19 @@
 //! What the integration tests share: the bundled samples, the real files copied
 //! into the repository and the built binary; [`live`] runs the app without a terminal.
 
-pub mod live;
+pub(crate) mod live;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The real capture files copied into the repository (`tests/data/real`, with their
 /// licences in its README). Tests read real files from here only.
-pub fn real_dir() -> PathBuf {
+pub(crate) fn real_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
 }
 
 /// One real capture file; its absence is a failure, not a skip.
-pub fn real(name: &str) -> PathBuf {
+pub(crate) fn real(name: &str) -> PathBuf {
     let path = real_dir().join(name);
     assert!(
         path.is_file(),
@@ -24,12 +24,12 @@ pub fn real(name: &str) -> PathBuf {
 }
 
 /// The bundled sample capture folder.
-pub fn samples() -> PathBuf {
+pub(crate) fn samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("samples")
 }
 
 /// The first session of the samples' ground truth and its story folder.
-pub fn first_session() -> (PathBuf, PathBuf) {
+pub(crate) fn first_session() -> (PathBuf, PathBuf) {
     let truth = furi::evaluation::read_ground_truth(&samples()).expect("samples/ground_truth.json");
     let s = &truth.sessions[0];
     (
@@ -39,12 +39,12 @@ pub fn first_session() -> (PathBuf, PathBuf) {
 }
 
 /// A command for the built `furi`, to add arguments to.
-pub fn furi() -> Command {
+pub(crate) fn furi() -> Command {
     Command::new(env!("CARGO_BIN_EXE_furi"))
 }
 
 /// Runs a command that must succeed (its standard error shown if not); its output.
-pub fn stdout_of(command: &mut Command) -> Vec<u8> {
+pub(crate) fn stdout_of(command: &mut Command) -> Vec<u8> {
     let out = command.output().unwrap();
     assert!(
         out.status.success(),
@@ -55,6 +55,6 @@ pub fn stdout_of(command: &mut Command) -> Vec<u8> {
 }
 
 /// [`stdout_of`], parsed as JSON.
-pub fn json_of(command: &mut Command) -> serde_json::Value {
+pub(crate) fn json_of(command: &mut Command) -> serde_json::Value {
     serde_json::from_slice(&stdout_of(command)).unwrap()
 }

@@ -25,11 +25,11 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// How long a test waits for something before it fails.
-pub const WAIT: Duration = Duration::from_secs(90);
+pub(crate) const WAIT: Duration = Duration::from_secs(90);
 
 /// What happened, per session path, as the loop saw it.
 #[derive(Default, Debug)]
-pub struct Log {
+pub(crate) struct Log {
     pub ready: BTreeMap<PathBuf, usize>,
     pub started: BTreeMap<PathBuf, usize>,
     pub analysed: BTreeMap<PathBuf, usize>,
@@ -43,7 +43,7 @@ pub struct Log {
     pub longest_batch: Duration,
 }
 
-pub struct Live {
+pub(crate) struct Live {
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
     pub app: Arc<Mutex<App>>,
@@ -52,7 +52,7 @@ pub struct Live {
 }
 
 impl Live {
-    pub fn start(settings: WatchSettings) -> Live {
+    pub(crate) fn start(settings: WatchSettings) -> Live {
         let stop = Arc::new(AtomicBool::new(false));
         let layout = CaptureLayout::new(settings.dir.clone());
         let app = Arc::new(Mutex::new(App::new(
@@ -78,17 +78,17 @@ impl Live {
         }
     }
 
-    pub fn app(&self) -> MutexGuard<'_, App> {
+    pub(crate) fn app(&self) -> MutexGuard<'_, App> {
         self.app.lock().unwrap()
     }
 
-    pub fn log(&self) -> MutexGuard<'_, Log> {
+    pub(crate) fn log(&self) -> MutexGuard<'_, Log> {
         self.log.lock().unwrap()
     }
 
     /// Waits (bounded) until `ok` holds of the app.
     #[track_caller]
-    pub fn wait_until(&self, what: &str, ok: impl Fn(&App) -> bool) {
+    pub(crate) fn wait_until(&self, what: &str, ok: impl Fn(&App) -> bool) {
         let start = Instant::now();
         loop {
             if ok(&self.app()) {
@@ -103,7 +103,7 @@ impl Live {
     }
 
     /// The screen as text, at a size.
-    pub fn screen(&self, width: u16, height: u16) -> String {
+    pub(crate) fn screen(&self, width: u16, height: u16) -> String {
         let mut app = self.app();
         app.size = (width, height);
         let mut terminal = Terminal::new(TestBackend::new(width, height)).unwrap();
@@ -111,7 +111,7 @@ impl Live {
         terminal.backend().to_string()
     }
 
-    pub fn stop(mut self) {
+    pub(crate) fn stop(mut self) {
         self.stop.store(true, Ordering::Relaxed);
         if let Some(t) = self.thread.take() {
             t.join().expect("the loop thread ends cleanly");
@@ -127,7 +127,7 @@ impl Drop for Live {
 
 /// A session's row, as text.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Row {
+pub(crate) struct Row {
     pub name: String,
     pub status: String,
     pub report_size: Option<u64>,
@@ -135,14 +135,14 @@ pub struct Row {
 }
 
 /// Whether the app lists exactly `count` sessions and each is done or an error.
-pub fn settled(app: &App, count: usize) -> bool {
+pub(crate) fn settled(app: &App, count: usize) -> bool {
     let r = rows(app);
     r.len() == count
         && r.iter()
             .all(|r| r.status == "done" || r.status.starts_with("error"))
 }
 
-pub fn rows(app: &App) -> Vec<Row> {
+pub(crate) fn rows(app: &App) -> Vec<Row> {
     app.sessions
         .sorted()
         .into_iter()
@@ -161,7 +161,7 @@ pub fn rows(app: &App) -> Vec<Row> {
         .collect()
 }
 
-pub fn row<'a>(rows: &'a [Row], name: &str) -> Option<&'a Row> {
+pub(crate) fn row<'a>(rows: &'a [Row], name: &str) -> Option<&'a Row> {
     rows.iter().find(|r| r.name == name)
 }
 
@@ -245,7 +245,7 @@ fn record(app: &App, event: &AppEvent, log: &mut Log) {
 
 /// A capture folder made from the bundled samples: the teacher folders and, under
 /// `sessions/`, nothing (tests drop sessions in).
-pub fn capture_folder() -> tempfile::TempDir {
+pub(crate) fn capture_folder() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     copy_tree(&samples().join("teacher"), &dir.path().join("teacher"));
     std::fs::create_dir_all(dir.path().join("sessions/fuji_musume")).unwrap();
@@ -253,11 +253,11 @@ pub fn capture_folder() -> tempfile::TempDir {
 }
 
 /// A sample session's bytes.
-pub fn sample_session(story: &str, name: &str) -> Vec<u8> {
+pub(crate) fn sample_session(story: &str, name: &str) -> Vec<u8> {
     std::fs::read(samples().join("sessions").join(story).join(name)).unwrap()
 }
 
-pub fn copy_tree(from: &Path, to: &Path) {
+pub(crate) fn copy_tree(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap().flatten() {
         let target = to.join(e.file_name());
@@ -271,7 +271,7 @@ pub fn copy_tree(from: &Path, to: &Path) {
 
 /// Writes a file the way capture software finishing a take does: to a temporary
 /// name, then renamed into place (one complete file appears).
-pub fn drop_in(path: &Path, bytes: &[u8]) {
+pub(crate) fn drop_in(path: &Path, bytes: &[u8]) {
     let part = path.with_extension("csv.part");
     std::fs::write(&part, bytes).unwrap();
     std::fs::rename(&part, path).unwrap();
@@ -280,7 +280,7 @@ pub fn drop_in(path: &Path, bytes: &[u8]) {
 /// Everything that says a file or folder was written: type, size, mode, modification
 /// time and a hash of the bytes, for every entry outside reports/. A folder's entry
 /// includes its modification time, so a file created and removed again shows too.
-pub fn fingerprint(dir: &Path) -> BTreeMap<PathBuf, String> {
+pub(crate) fn fingerprint(dir: &Path) -> BTreeMap<PathBuf, String> {
     fn hash(bytes: &[u8]) -> u64 {
         // FNV-1a: enough to see a change.
         bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
@@ -316,7 +316,7 @@ pub fn fingerprint(dir: &Path) -> BTreeMap<PathBuf, String> {
 }
 
 /// The report furi wrote for a session of `story`.
-pub fn report_on_disk(dir: &Path, story: &str, stem: &str) -> Option<Report> {
+pub(crate) fn report_on_disk(dir: &Path, story: &str, stem: &str) -> Option<Report> {
     let text =
         std::fs::read_to_string(dir.join("reports").join(story).join(format!("{stem}.json")))
             .ok()?;
@@ -324,7 +324,7 @@ pub fn report_on_disk(dir: &Path, story: &str, stem: &str) -> Option<Report> {
 }
 
 /// Resident memory and open file descriptors of this process (Linux /proc).
-pub fn rss_kib() -> u64 {
+pub(crate) fn rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .unwrap()
         .lines()
@@ -333,6 +333,6 @@ pub fn rss_kib() -> u64 {
         .expect("VmRSS in /proc/self/status")
 }
 
-pub fn open_fds() -> usize {
+pub(crate) fn open_fds() -> usize {
     std::fs::read_dir("/proc/self/fd").unwrap().count()
 }

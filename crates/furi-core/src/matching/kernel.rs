@@ -107,7 +107,7 @@ pub(crate) struct Columns {
 pub(crate) const PAD: usize = 2;
 
 impl Columns {
-    pub fn new(m: usize) -> Self {
+    pub(crate) fn new(m: usize) -> Self {
         let inf = vec![f32::INFINITY; m + PAD];
         let mut cols = Columns {
             local_prev: inf.clone(),

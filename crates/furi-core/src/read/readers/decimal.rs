@@ -35,7 +35,7 @@ pub(crate) fn parse_f64_prefix(bytes: &[u8]) -> Option<(f64, usize)> {
 /// a row's cells are found first and divided after, in a loop of their own, so that
 /// no cell's scan waits behind the previous cell's division.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Parts {
+pub(super) struct Parts {
     mantissa: u64,
     /// Digits after the point; [`Parts::EXACT`] when `mantissa` holds a value's bits.
     decimals: u8,
@@ -46,7 +46,7 @@ impl Parts {
     const EXACT: u8 = u8::MAX;
 
     /// A value found some other way, kept as it is.
-    pub fn exact(value: f64) -> Parts {
+    pub(super) fn exact(value: f64) -> Parts {
         Parts {
             mantissa: value.to_bits(),
             decimals: Self::EXACT,
@@ -56,7 +56,7 @@ impl Parts {
 
     /// The correctly rounded f64 (see the module comment).
     #[inline(always)]
-    pub fn value(self) -> f64 {
+    pub(super) fn value(self) -> f64 {
         if self.decimals == Self::EXACT {
             return f64::from_bits(self.mantissa);
         }

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 /// Most bytes per piece: large enough that a piece costs far more than handing it
 /// to a thread, small enough that two cores share a file evenly.
-pub const PIECE_BYTES: usize = 256 * 1024;
+pub(super) const PIECE_BYTES: usize = 256 * 1024;
 
 /// The piece size for `len` bytes: at most [`PIECE_BYTES`], and small enough that
 /// every thread of the pool gets two pieces or more (a chunk of a stream too).
@@ -44,7 +44,7 @@ pub(crate) fn line_count(piece: &[u8]) -> usize {
 }
 
 /// The lines of a piece, each without its `\n` and one `\r` before it.
-pub fn lines(piece: &[u8]) -> impl Iterator<Item = &[u8]> {
+pub(super) fn lines(piece: &[u8]) -> impl Iterator<Item = &[u8]> {
     let mut rest = piece;
     std::iter::from_fn(move || {
         if rest.is_empty() {

@@ -24,7 +24,7 @@ pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
 
 /// One line split into trimmed cells. Quotes around a whole cell are removed (no
 /// text format furi reads puts a separator inside quotes).
-pub fn cells(line: &str, separator: char) -> Vec<&str> {
+pub(super) fn cells(line: &str, separator: char) -> Vec<&str> {
     let mut out = Vec::new();
     cells_into(line, separator, &mut out);
     out
@@ -52,7 +52,7 @@ pub(crate) fn is_blank(cells: &[&str]) -> bool {
 }
 
 /// A coordinate cell: a number, or missing when empty or NaN.
-pub fn coordinate(
+pub(super) fn coordinate(
     cell: Option<&&str>,
     line: usize,
     column: usize,
@@ -87,7 +87,7 @@ pub fn coordinate(
 
 /// A sample from three coordinates, missing when any coordinate is, or (by option)
 /// when all three are exactly zero.
-pub fn sample(x: f32, y: f32, z: f32, scale: f32, zeros_missing: bool) -> Vec3 {
+pub(super) fn sample(x: f32, y: f32, z: f32, scale: f32, zeros_missing: bool) -> Vec3 {
     let p = Vec3::new(x, y, z);
     if !p.is_finite() || (zeros_missing && p == Vec3::ZERO) {
         Vec3::NAN
@@ -97,7 +97,7 @@ pub fn sample(x: f32, y: f32, z: f32, scale: f32, zeros_missing: bool) -> Vec3 {
 }
 
 /// A number cell that must be there (frame numbers, rates).
-pub fn number(cell: &str) -> Option<f64> {
+pub(super) fn number(cell: &str) -> Option<f64> {
     fast_float2::parse::<f64, _>(cell.trim())
         .ok()
         .filter(|v| v.is_finite())

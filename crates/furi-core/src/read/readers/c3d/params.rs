@@ -6,7 +6,7 @@ use crate::error::ReadError;
 
 /// The type of a parameter's elements.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
+pub(super) enum Kind {
     Char,
     Byte,
     Int16,
@@ -34,7 +34,7 @@ impl Kind {
 }
 
 #[derive(Clone, Debug)]
-pub struct Parameter<'a> {
+pub(super) struct Parameter<'a> {
     /// Upper case, as C3D names are compared without case.
     pub group: String,
     pub name: String,
@@ -45,7 +45,7 @@ pub struct Parameter<'a> {
 
 /// All parameters of a file.
 #[derive(Debug)]
-pub struct Parameters<'a> {
+pub(super) struct Parameters<'a> {
     pub processor: Processor,
     list: Vec<Parameter<'a>>,
     pub warnings: Vec<String>,
@@ -91,7 +91,7 @@ fn printable(text: String) -> String {
 
 impl<'a> Parameters<'a> {
     /// Reads the parameter section that starts at 1-based `block`.
-    pub fn parse(file: &'a [u8], block: usize) -> Result<Parameters<'a>, ReadError> {
+    pub(super) fn parse(file: &'a [u8], block: usize) -> Result<Parameters<'a>, ReadError> {
         if block < 2 {
             return Err(ReadError::invalid(format!(
                 "the header puts the parameter section at block {block}, inside the header"
@@ -184,7 +184,7 @@ impl<'a> Parameters<'a> {
         })
     }
 
-    pub fn get(&self, group: &str, name: &str) -> Option<&Parameter<'a>> {
+    pub(super) fn get(&self, group: &str, name: &str) -> Option<&Parameter<'a>> {
         self.list
             .iter()
             .find(|p| p.group == group && p.name == name)
@@ -192,7 +192,7 @@ impl<'a> Parameters<'a> {
 
     /// The numbers of a parameter, whatever its type. Integers are taken as
     /// unsigned 16-bit words, as counts over 32767 are written that way.
-    pub fn numbers(&self, group: &str, name: &str) -> Option<Vec<f64>> {
+    pub(super) fn numbers(&self, group: &str, name: &str) -> Option<Vec<f64>> {
         let p = self.get(group, name)?;
         let values = match p.kind {
             Kind::Char => return None,
@@ -244,7 +244,7 @@ impl<'a> Parameters<'a> {
     }
 
     /// A character parameter as one text, or `None` when absent or empty.
-    pub fn text(&self, group: &str, name: &str) -> Option<String> {
+    pub(super) fn text(&self, group: &str, name: &str) -> Option<String> {
         let joined = self
             .strings(group, name)?
             .into_iter()

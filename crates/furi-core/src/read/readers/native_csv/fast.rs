@@ -16,10 +16,10 @@ use glam::Vec3;
 /// The file is not one the fast reader is sure to read as the csv-crate reader
 /// does: read it with that one.
 #[derive(Debug)]
-pub struct Unusual;
+pub(super) struct Unusual;
 
 /// The header and where the data starts.
-pub struct Layout {
+pub(super) struct Layout {
     pub header: Header,
     pub data_start: usize,
 }
