@@ -1,7 +1,7 @@
 //! The whole analysis of one session against one story, from file to report.
 
 use crate::body::features::{self, FeatureSet, Features};
-use crate::compare::comparison;
+use crate::compare::{band, comparison};
 use crate::error::{AnalysisError, Error};
 use crate::matching::{
     self, Reference as KernelReference, align, anchored, confidence, edges, placement,
@@ -471,6 +471,7 @@ fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
         aligned_frames: Vec::new(),
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        band: None,
     }
 }
 
@@ -515,7 +516,7 @@ fn present_result(
         })
         .unwrap_or_default();
     let teacher_angles = &reference.prepared.angles;
-    let angles = comparison::angle_differences(&session.angles, teacher_angles, &path);
+    let mut angles = comparison::angle_differences(&session.angles, teacher_angles, &path);
     let chains = comparison::chain_differences(&angles);
     let tempo_pct = comparison::tempo_curve(&path, rate, teacher_rate);
     let (traces, aligned_frames) = comparison::traces(&session.angles, teacher_angles, &path);
@@ -523,7 +524,20 @@ fn present_result(
     let end_s = end_f / rate.0;
     let duration_s = end_s - start_s;
     let teacher_duration_s = reference.duration().0;
-    let score = comparison::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let mut score =
+        comparison::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let band_result = reference.band.as_ref().map(|teacher_band| {
+        let result = teacher_band.furi_band(
+            &session.angles,
+            &path,
+            &mut angles,
+            duration_s,
+            &tempo_pct,
+            &aligned_frames,
+        );
+        score = band::furi_score(&angles, &session.angles, result.duration_z);
+        result
+    });
     FuriResult {
         name: reference.name.clone(),
         present: true,
@@ -552,6 +566,7 @@ fn present_result(
         aligned_frames,
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        band: band_result,
     }
 }
 

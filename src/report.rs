@@ -127,6 +127,63 @@ pub struct FuriResult {
     pub start_placed_by: String,
     #[serde(default)]
     pub end_placed_by: String,
+    /// Against the teacher's spread over several takes of the furi; absent with one
+    /// take (see [`crate::compare::band`]).
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<FuriBand>,
+}
+
+/// A found furi against the teacher's several takes (keys of the furi's object).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FuriBand {
+    /// How many takes of the furi the teacher's folder holds, the first included.
+    pub teacher_takes: usize,
+    /// Each take's furi duration, the first take (the reference matched) first.
+    pub teacher_durations_s: Vec<f64>,
+    pub teacher_duration_mean_s: f64,
+    /// Standard deviation (n - 1) of the takes' durations, floored at 0.05 s.
+    pub teacher_duration_sd_s: f64,
+    /// (duration - teacher mean) / (sd * sqrt(1 + 1/n)).
+    pub duration_z: f64,
+    /// |duration_z| <= 2.
+    pub within_teacher_range: bool,
+    /// Per chain, the root mean square of its angles' `z_rms`.
+    pub chains_z: Vec<ChainZ>,
+    /// The teacher's tempo spread over the takes at each `tempo_pct` point, percent
+    /// (floored at 2).
+    pub teacher_tempo_sd_pct: Vec<f64>,
+    /// The student's tempo at each point in those spreads, from the takes' mean tempo.
+    pub tempo_z: Vec<f64>,
+    /// The teacher's mean and spread at the trace points, per angle.
+    pub trace_band: Vec<TraceBand>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainZ {
+    pub name: String,
+    pub z_rms: f64,
+}
+
+/// One angle against the teacher's spread (keys of the angle's object).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AngleBand {
+    /// The teacher's spread over the furi: the root of the mean variance over the
+    /// takes, floored at 1 deg.
+    pub teacher_sd_deg: f64,
+    /// The mean along the path of (student - teacher mean) / spread: signed.
+    pub z: f64,
+    /// The root mean square of the same: about 1 for a student inside the teacher's
+    /// own variation.
+    pub z_rms: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceBand {
+    pub name: String,
+    /// The mean of the teacher's takes at the trace points, degrees.
+    pub teacher_mean: Vec<Option<f32>>,
+    /// Their spread there, degrees (floored at 1).
+    pub teacher_sd: Vec<Option<f32>>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -136,6 +193,9 @@ pub struct AngleDiff {
     pub rms_diff_deg: f64,
     /// Mean of student minus teacher (signed).
     pub mean_diff_deg: f64,
+    /// Against the teacher's spread, with several takes.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<AngleBand>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -11,6 +11,11 @@
 //! ```
 //!
 //! or else found by the motion rule of [`motion_span`].
+//!
+//! `NN_<furi>.take2.csv`, `.take3.csv`, ... are more takes of the same furi
+//! ([`takes`]): they make the teacher's band ([`crate::compare::band`]).
+
+pub mod takes;
 
 use crate::body::features::{self, FeatureSet};
 use crate::body::onset;
@@ -21,6 +26,8 @@ use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+pub use takes::TakeChoice;
 
 /// Where a reference's span came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,6 +57,10 @@ pub struct Reference {
     pub exact: (Seconds, Seconds),
     pub trimmed_by: TrimSource,
     pub prepared: PreparedRecording,
+    /// The furi's other takes in the teacher's folder (empty with one take).
+    pub takes: Vec<Reference>,
+    /// The teacher's mean and spread over all takes, with two or more.
+    pub band: Option<Arc<crate::compare::band::Band>>,
 }
 
 impl Reference {
@@ -73,6 +84,8 @@ impl Reference {
             exact,
             trimmed_by,
             prepared,
+            takes: Vec::new(),
+            band: None,
         }
     }
 
@@ -220,6 +233,16 @@ pub fn load_story_within(
     options: &Options,
     within: Option<&Path>,
 ) -> Result<Story, Error> {
+    load_story_choosing(dir, options, within, TakeChoice::First)
+}
+
+/// [`load_story_within`] with the take of each furi matched chosen by `choice`.
+pub fn load_story_choosing(
+    dir: &Path,
+    options: &Options,
+    within: Option<&Path>,
+    choice: TakeChoice,
+) -> Result<Story, Error> {
     let files = marker_files_within(dir, within)?;
     if files.is_empty() {
         return Err(Error::config(
@@ -270,10 +293,13 @@ pub fn load_story_within(
                 exact,
                 trimmed_by,
                 prepared,
+                takes: Vec::new(),
+                band: None,
             })
         })
         .collect();
     let references = references.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let (references, take_warnings) = takes::group(references, choice)?;
     let name = dir
         .file_name()
         .and_then(|n| n.to_str())
@@ -283,7 +309,10 @@ pub fn load_story_within(
         name,
         dir: dir.to_path_buf(),
         references,
-        folder_warnings: entries_not_files(dir),
+        folder_warnings: entries_not_files(dir)
+            .into_iter()
+            .chain(take_warnings)
+            .collect(),
     })
 }
 

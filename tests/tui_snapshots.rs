@@ -94,6 +94,7 @@ fn furi_result(i: usize, s: &FuriSpec, rate: f64) -> FuriResult {
                 mean_abs_diff_deg: 4.0 + 2.5 * k as f64,
                 rms_diff_deg: 5.0 + 3.0 * k as f64,
                 mean_diff_deg: -1.0 + k as f64,
+                band: None,
             })
             .collect();
         let tempo = (0..POINTS)
@@ -129,6 +130,7 @@ fn furi_result(i: usize, s: &FuriSpec, rate: f64) -> FuriResult {
         aligned_frames: aligned,
         start_placed_by: "movement".into(),
         end_placed_by: "movement".into(),
+        band: None,
     }
 }
 

@@ -33,6 +33,7 @@ pub fn angle_differences(
             mean_abs_diff_deg: diffs.iter().map(|d| d.abs()).sum::<f64>() / n,
             rms_diff_deg: (diffs.iter().map(|d| d * d).sum::<f64>() / n).sqrt(),
             mean_diff_deg: diffs.iter().sum::<f64>() / n,
+            band: None,
         });
     }
     out
@@ -283,6 +284,7 @@ mod tests {
             mean_abs_diff_deg: 0.0,
             rms_diff_deg: 0.0,
             mean_diff_deg: 0.0,
+            band: None,
         }];
         assert!((furi_score(&perfect, &student, 5.0, 5.0) - 100.0).abs() < 1e-9);
         let off = vec![AngleDiff {
@@ -290,6 +292,7 @@ mod tests {
             mean_abs_diff_deg: 25.0,
             rms_diff_deg: 25.0,
             mean_diff_deg: 0.0,
+            band: None,
         }];
         assert!((furi_score(&off, &student, 5.0, 5.0) - 100.0 / std::f64::consts::E).abs() < 1e-6);
         assert!(furi_score(&perfect, &student, 10.0, 5.0) < 60.0);
@@ -302,6 +305,7 @@ mod tests {
             mean_abs_diff_deg: r,
             rms_diff_deg: r,
             mean_diff_deg: 0.0,
+            band: None,
         };
         let chains = chain_differences(&[a("r_elbow", 3.0), a("r_upper_arm", 4.0)]);
         let arm = chains.iter().find(|c| c.name == "r_arm_chain").unwrap();

@@ -2,6 +2,7 @@
 //! analyze`), two takes of one student against each other (`furi compare`), and
 //! found furi against ground truth (`furi eval`).
 
+pub mod band;
 pub mod comparison;
 pub mod consistency;
 pub mod evaluation;

@@ -25,6 +25,7 @@ pub mod kinematics;
 pub mod pose;
 pub mod rng;
 pub mod samples;
+pub mod teacher_takes;
 pub mod timeline;
 
 pub use crate::compare::truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
