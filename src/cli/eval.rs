@@ -1,6 +1,7 @@
 use super::AnalysisArgs;
 use clap::Args;
-use furi::evaluation::{Evaluation, Overall, evaluate};
+use furi::evaluation::{Evaluation, Overall, evaluate_choosing};
+use furi::story::TakeChoice;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -16,6 +17,10 @@ pub struct EvalArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Which teacher take a furi with several is matched by: the first
+    /// (`NN_<furi>.csv`) or the medoid (the take closest to the others).
+    #[arg(long, value_parser = ["first", "medoid"], default_value = "first")]
+    pub teacher_take: String,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
 }
@@ -25,7 +30,11 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     for dir in &args.dirs {
         // Each capture folder with its own furi.toml, as the watcher reads it.
         let options = args.analysis.options_for(dir)?;
-        evaluations.push((dir, evaluate(dir, &options)?));
+        let choice = match args.teacher_take.as_str() {
+            "medoid" => TakeChoice::Medoid,
+            _ => TakeChoice::First,
+        };
+        evaluations.push((dir, evaluate_choosing(dir, &options, choice)?));
     }
     if args.json {
         // One folder prints its evaluation; several, an object keyed by folder.

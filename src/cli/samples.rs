@@ -49,10 +49,14 @@ pub struct MakeCorpusArgs {
     /// repository's tests/data/real, where this binary was built).
     #[arg(long, value_name = "DIR")]
     pub real: Option<PathBuf>,
+    /// Takes of every teacher furi of the synthetic stories (more than one: the
+    /// teacher's band, `NN_<furi>.take2.csv`, ...).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=9))]
+    pub teacher_takes: u32,
 }
 
 pub fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
-    use furi::synth::corpus::{Size, Split, write_corpus};
+    use furi::synth::corpus::{Size, Split, write_corpus_with_takes};
     let real = args.real.clone().unwrap_or_else(|| {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
     });
@@ -62,7 +66,7 @@ pub fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
             continue;
         }
         let dir = args.out.join(split.name());
-        let written = write_corpus(&dir, split, size, &real)
+        let written = write_corpus_with_takes(&dir, split, size, &real, args.teacher_takes)
             .map_err(|e| anyhow::anyhow!("{}: cannot write the corpus: {e}", dir.display()))?;
         say_written(&written, &dir);
     }

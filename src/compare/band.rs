@@ -30,7 +30,7 @@ pub const TEACHER_DURATION_SD_FLOOR_S: f64 = 0.05;
 pub const TEACHER_TEMPO_SD_FLOOR_PCT: f64 = 2.0;
 /// How far either side the variance is averaged, seconds (chosen on the dev seeds of
 /// the band tests).
-pub const SPREAD_SMOOTHING_S: f64 = 0.25;
+pub const SPREAD_SMOOTHING_S: f64 = 0.15;
 /// A student duration within this many spreads of the teacher's mean is "within the
 /// teacher's range" (about 95 % of the teacher's own takes).
 pub const WITHIN_RANGE_Z: f64 = 2.0;

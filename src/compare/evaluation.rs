@@ -7,7 +7,7 @@
 use crate::analysis::{Options, analyze_session};
 use crate::error::Error;
 use crate::report::Report;
-use crate::story::{Story, load_story};
+use crate::story::{Story, TakeChoice, load_story_choosing};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -93,11 +93,21 @@ pub fn read_ground_truth(dir: &Path) -> Result<GroundTruth, Error> {
 
 /// Analyses every session of the ground truth and compares.
 pub fn evaluate(dir: &Path, options: &Options) -> Result<Evaluation, Error> {
+    evaluate_choosing(dir, options, TakeChoice::First)
+}
+
+/// [`evaluate`] matching, of a furi with several teacher takes, the take `choice` says.
+pub fn evaluate_choosing(
+    dir: &Path,
+    options: &Options,
+    choice: TakeChoice,
+) -> Result<Evaluation, Error> {
     let truth = read_ground_truth(dir)?;
     let mut stories: BTreeMap<String, Story> = BTreeMap::new();
     for s in &truth.sessions {
         if !stories.contains_key(&s.story) {
-            let story = load_story(&dir.join("teacher").join(&s.story), options)?;
+            let story =
+                load_story_choosing(&dir.join("teacher").join(&s.story), options, None, choice)?;
             stories.insert(s.story.clone(), story);
         }
     }

@@ -108,7 +108,7 @@ fn usable(first: &Reference, take: &Reference) -> Result<Option<String>, String>
 
 /// One take aligned onto another by their common features at the full rate of the
 /// one aligned onto; the path in both files' frames, and the alignment's cost.
-fn aligned_onto(onto: &Reference, take: &Reference) -> Option<(Vec<(usize, usize)>, f32)> {
+pub fn aligned_onto(onto: &Reference, take: &Reference) -> Option<(Vec<(usize, usize)>, f32)> {
     let set = FeatureSet::common(&onto.prepared.body, &take.prepared.body);
     let a = features::compute_range(&onto.prepared.body, &set, onto.span.range());
     let b = features::compute_range(&take.prepared.body, &set, take.span.range())

@@ -61,13 +61,13 @@ fn check_rate(rate: Hz) -> Result<(), AnalysisError> {
 }
 
 /// Frames from 0 up to and including the end of the motion.
-fn frames_for(duration: f64, rate: Hz) -> usize {
+pub(crate) fn frames_for(duration: f64, rate: Hz) -> usize {
     ((duration * rate.0 + 1e-9).floor() as usize + 1).max(2)
 }
 
 /// A random place in the capture volume: within `half_width_mm` of its centre,
 /// facing anywhere.
-fn random_placing(rng: &mut Rng, half_width_mm: f64) -> Placing {
+pub(crate) fn random_placing(rng: &mut Rng, half_width_mm: f64) -> Placing {
     Placing {
         x: rng.symmetric(half_width_mm),
         z: rng.symmetric(half_width_mm),

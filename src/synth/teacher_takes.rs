@@ -13,9 +13,11 @@ use crate::units::Hz;
 
 /// The teacher's style from take to take: tempo within +-6 %, each key's timing
 /// within +-3 % of its own (the 30 % of the jitter that changes by take), a warp
-/// inside the furi within +-2.5 %, amplitude within +-3 %.
-pub fn varying_teacher() -> Dancer {
+/// inside the furi within +-2.5 %, amplitude within +-3 %. The takes are drawn
+/// from `seed`: the samples' teacher is `varying_teacher("teacher")`.
+pub fn varying_teacher(seed: &str) -> Dancer {
     let mut teacher = Dancer::teacher();
+    teacher.seed = super::rng::fnv1a(seed);
     teacher.style = Style {
         timing_jitter: 0.10,
         warp: 0.10,

@@ -321,6 +321,39 @@ fn render_teacher(plan: &StoryPlan, furi: &Furi) -> io::Result<(Recording, Truth
     Ok((recording, span))
 }
 
+/// Take `take` (2, 3, ...) of one furi by the teacher, laid out as her first: she
+/// never dances it twice the same way (tempo within +-6 %, each key's timing within
+/// +-3 %, amplitude within +-3 %).
+fn render_teacher_take(
+    plan: &StoryPlan,
+    furi: &Furi,
+    take: u32,
+) -> io::Result<(Recording, TruthSpan)> {
+    let mut rng = Rng::derive(plan.seed, &format!("teacher {} take {take}", furi.name));
+    let tempo = 1.0 + rng.symmetric(0.06);
+    let keys = furi
+        .keys
+        .iter()
+        .map(|k| {
+            (
+                k.transition * tempo * (1.0 + rng.symmetric(0.03)),
+                k.hold * tempo * (1.0 + rng.symmetric(0.03)),
+            )
+        })
+        .collect();
+    let amplitude = [1.0; 5].map(|a: f64| a * (1.0 + rng.symmetric(0.03)));
+    let mut builder = plan.builder(&plan.teacher, random_placing(&mut rng));
+    builder.hold(rng.range(1.0, 2.0));
+    builder.furi(furi, &Dancing { keys, amplitude });
+    builder.hold(1.0);
+    let (recording, spans) = render(&plan.teacher, builder, plan.teacher_rate, &mut rng, false)?;
+    let span = spans
+        .first()
+        .map(|s| exact_span(&format!("{}.take{take}", s.name), s.start, s.end))
+        .ok_or_else(|| io::Error::other("the teacher's take has no furi"))?;
+    Ok((recording, span))
+}
+
 fn exact_span(name: &str, start: f64, end: f64) -> TruthSpan {
     TruthSpan {
         name: name.to_string(),
@@ -410,9 +443,15 @@ fn write_file(dir: &Path, relative: &str, bytes: &[u8]) -> io::Result<PathBuf> {
 fn story_toml(spans: &[(String, f64, f64)]) -> String {
     let mut text = String::from("# Written by `furi make-corpus`: each furi's span in its file.\n");
     for (name, start, end) in spans {
+        // A take's stem has a dot, which a bare TOML key would split at.
+        let key = if name.contains('.') {
+            format!("\"{name}\"")
+        } else {
+            name.clone()
+        };
         let _ = write!(
             text,
-            "\n[furi.{name}]\nstart_s = {start:.6}\nend_s = {end:.6}\n"
+            "\n[furi.{key}]\nstart_s = {start:.6}\nend_s = {end:.6}\n"
         );
     }
     text
@@ -425,15 +464,24 @@ struct Files {
     teacher: Vec<TeacherTruth>,
 }
 
-fn synthetic_story(split: Split, index: usize) -> io::Result<Files> {
+fn synthetic_story(split: Split, index: usize, teacher_takes: u32) -> io::Result<Files> {
     let plan = story_plan(split, index);
     let mut files = Vec::new();
     let mut teacher = Vec::new();
-    let rendered: Vec<(Recording, TruthSpan)> = plan
+    let mut rendered: Vec<(Recording, TruthSpan)> = plan
         .furi
         .par_iter()
         .map(|f| render_teacher(&plan, f))
         .collect::<io::Result<_>>()?;
+    let more: Vec<(Recording, TruthSpan)> = plan
+        .furi
+        .iter()
+        .flat_map(|f| (2..=teacher_takes).map(move |k| (f, k)))
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|&(f, k)| render_teacher_take(&plan, f, k))
+        .collect::<io::Result<_>>()?;
+    rendered.extend(more);
     for (recording, span) in &rendered {
         let file = format!("teacher/{}/{}.csv", plan.name, span.name);
         files.push((file.clone(), csv_bytes(recording)?));
@@ -570,9 +618,21 @@ pub fn write_corpus(
     size: Size,
     real_dir: &Path,
 ) -> io::Result<Vec<PathBuf>> {
+    write_corpus_with_takes(dir, split, size, real_dir, 1)
+}
+
+/// [`write_corpus`] with `teacher_takes` takes of every furi of the synthetic
+/// stories (`NN_<furi>.take2.csv`, ...; the first take as [`write_corpus`] writes it).
+pub fn write_corpus_with_takes(
+    dir: &Path,
+    split: Split,
+    size: Size,
+    real_dir: &Path,
+    teacher_takes: u32,
+) -> io::Result<Vec<PathBuf>> {
     let mut parts = Vec::new();
     for index in 0..size.stories {
-        parts.push(synthetic_story(split, index)?);
+        parts.push(synthetic_story(split, index, teacher_takes)?);
     }
     if size.real_cases > 0 {
         parts.push(real_cases(split, size, real_dir)?);
