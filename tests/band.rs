@@ -142,3 +142,77 @@ fn dev_three_takes_recover_the_spread_and_students_like_the_teacher_score_standa
 fn test_three_takes_recover_the_spread_and_students_like_the_teacher_score_standard_normal() {
     check("test", &["band test 1", "band test 2"]);
 }
+
+mod matching {
+    //! Matching with several teacher takes on the small evaluation corpus: the
+    //! same corpus with one take of every synthetic furi and with three, the latter
+    //! matched by the first take and by the medoid take. Chosen on dev (the first
+    //! take), test only measured; `-- --nocapture` prints both.
+
+    use furi::analysis::Options;
+    use furi::evaluation::{Evaluation, evaluate_choosing};
+    use furi::story::TakeChoice;
+    use furi::synth::corpus::{Size, Split, write_corpus_with_takes};
+    use std::path::Path;
+
+    fn evaluated(split: Split, takes: u32, choice: TakeChoice) -> Evaluation {
+        let dir = tempfile::tempdir().unwrap();
+        let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+        write_corpus_with_takes(dir.path(), split, Size::SMALL, &real, takes).unwrap();
+        let e = evaluate_choosing(dir.path(), &Options::default(), choice).unwrap();
+        assert!(e.errors.is_empty(), "{:?}", e.errors);
+        e
+    }
+
+    fn row(label: &str, e: &Evaluation) -> String {
+        let o = &e.overall;
+        format!(
+            "{label:<28} true {:>3} found {:>3} hits {:>3} precision {:.3} recall {:.3} median {:.4} s max {:.3} s mean |start| {:.4} s mean |end| {:.4} s IoU {:.4}",
+            o.true_furi,
+            o.found_furi,
+            o.hits,
+            o.presence_precision,
+            o.presence_recall,
+            o.median_abs_boundary_error_s,
+            o.max_abs_boundary_error_s,
+            o.mean_abs_start_error_s,
+            o.mean_abs_end_error_s,
+            o.mean_iou
+        )
+    }
+
+    fn compare(split: Split) {
+        let one = evaluated(split, 1, TakeChoice::First);
+        let first = evaluated(split, 3, TakeChoice::First);
+        let medoid = evaluated(split, 3, TakeChoice::Medoid);
+        for (label, e) in [
+            ("one take", &one),
+            ("three takes, first matched", &first),
+            ("three takes, medoid matched", &medoid),
+        ] {
+            println!("{} {}", split.name(), row(label, e));
+        }
+        // The first take is matched as with one take: the band changes no boundary.
+        let o = (&one.overall, &first.overall);
+        assert_eq!(o.0.hits, o.1.hits);
+        assert_eq!(o.0.found_furi, o.1.found_furi);
+        assert_eq!(
+            o.0.median_abs_boundary_error_s,
+            o.1.median_abs_boundary_error_s
+        );
+        assert_eq!(o.0.max_abs_boundary_error_s, o.1.max_abs_boundary_error_s);
+        assert_eq!(o.0.mean_iou, o.1.mean_iou);
+    }
+
+    #[test]
+    #[ignore = "writes and evaluates the small corpus three times per split (minutes)"]
+    fn dev_several_takes_match_no_worse() {
+        compare(Split::Dev);
+    }
+
+    #[test]
+    #[ignore = "writes and evaluates the small corpus three times per split (minutes)"]
+    fn test_several_takes_match_no_worse() {
+        compare(Split::Test);
+    }
+}
