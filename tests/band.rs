@@ -216,3 +216,146 @@ mod matching {
         compare(Split::Test);
     }
 }
+
+mod folders {
+    //! Story folders with several takes, and bad takes.
+
+    use super::*;
+    use furi::read::readers::native_csv::write_with_precision;
+    use furi::story::load_story;
+    use furi::story::takes::take_of;
+    use std::path::Path;
+
+    #[test]
+    fn take_numbers_come_from_the_stem() {
+        assert_eq!(take_of("01_nami"), ("01_nami", 1));
+        assert_eq!(take_of("01_nami.take2"), ("01_nami", 2));
+        assert_eq!(take_of("01_nami.take12"), ("01_nami", 12));
+        // Not a take number: a furi of its own.
+        assert_eq!(take_of("01_nami.take1"), ("01_nami.take1", 1));
+        assert_eq!(take_of("01_nami.takeX"), ("01_nami.takeX", 1));
+        assert_eq!(take_of("01_nami.take+2"), ("01_nami.take+2", 1));
+        assert_eq!(take_of(".take2"), (".take2", 1));
+    }
+
+    /// Writes take `take` of the first sample story's furi `furi` as `stem.csv`,
+    /// and returns its true span's line for story.toml.
+    fn write_take(dir: &Path, furi: usize, take: u32, stem: &str) -> String {
+        let stories = stories();
+        let (recording, span) =
+            render_teacher_take(&varying_teacher("band folders"), &stories[0], furi, take, SAMPLE_RATE)
+                .unwrap();
+        let mut bytes = Vec::new();
+        write_with_precision(&recording, 1, &mut bytes).unwrap();
+        std::fs::write(dir.join(format!("{stem}.csv")), bytes).unwrap();
+        format!(
+            "[furi.\"{stem}\"]\nstart_s = {}\nend_s = {}\n",
+            span.start.0, span.end.0
+        )
+    }
+
+    fn story_folder(stems: &[(usize, u32, &str)]) -> (tempfile::TempDir, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let toml: String = stems
+            .iter()
+            .map(|&(f, k, stem)| write_take(dir.path(), f, k, stem))
+            .collect();
+        (dir, toml)
+    }
+
+    #[test]
+    fn three_takes_make_one_furi_with_a_band_and_the_report_keys() {
+        let names: Vec<String> = stories()[0].furi.iter().map(|f| f.name.clone()).collect();
+        let (a2, a3) = (format!("{}.take2", names[0]), format!("{}.take3", names[0]));
+        let (dir, toml) = story_folder(&[(0, 1, &names[0]), (0, 2, &a2), (0, 3, &a3), (1, 1, &names[1])]);
+        std::fs::write(dir.path().join("story.toml"), toml).unwrap();
+        let story = load_story(dir.path(), &Options::default()).unwrap();
+        assert!(story.folder_warnings.is_empty(), "{:?}", story.folder_warnings);
+        assert_eq!(story.references.len(), 2, "two furi, not four");
+        let first = &story.references[0];
+        assert_eq!(first.name, names[0]);
+        assert_eq!(first.takes.len(), 2);
+        assert_eq!(first.band.as_ref().unwrap().takes, 3);
+        assert!(story.references[1].band.is_none(), "one take: no band");
+
+        // A session: take 4 of the first furi, then the second furi.
+        let (session, _) = render_teacher_take(
+            &varying_teacher("band folders"),
+            &stories()[0],
+            0,
+            4,
+            SAMPLE_RATE,
+        )
+        .unwrap();
+        let prepared =
+            prepare_recording(Path::new("take4.csv"), session, &Options::default()).unwrap();
+        let report = furi::analysis::analyze_prepared(&prepared, &story, &Options::default(), &mut |_| true)
+            .unwrap();
+        let found = report.furi.iter().find(|f| f.present && f.name == names[0]).unwrap();
+        let band = found.band.as_ref().expect("several takes: band keys");
+        assert_eq!(band.teacher_takes, 3);
+        assert_eq!(band.teacher_durations_s.len(), 3);
+        assert!(band.teacher_duration_sd_s >= 0.05);
+        assert_eq!(band.within_teacher_range, band.duration_z.abs() <= 2.0);
+        assert_eq!(band.tempo_z.len(), found.tempo_pct.len());
+        assert!(!band.trace_band.is_empty());
+        let r_elbow = found.angles.iter().find(|a| a.name == "r_elbow").unwrap();
+        let z = r_elbow.band.as_ref().unwrap();
+        assert!(z.teacher_sd_deg >= 1.0 && z.z_rms >= z.z.abs());
+        // One more take of the teacher is inside her variation.
+        assert!(z.z_rms < 3.0, "{z:?}");
+        let json = report.to_json();
+        for key in ["\"teacher_takes\"", "\"duration_z\"", "\"teacher_sd_deg\"", "\"z_rms\"", "\"within_teacher_range\""] {
+            assert!(json.contains(key), "{key}");
+        }
+        let again = furi::report::Report::from_json(&json).unwrap();
+        assert_eq!(again.furi.len(), report.furi.len());
+        assert!(again.furi.iter().any(|f| f.band.is_some()));
+    }
+
+    #[test]
+    fn a_take_without_its_first_take_is_an_error_naming_it() {
+        let stem = format!("{}.take2", stories()[0].furi[1].name);
+        let (dir, _) = story_folder(&[(0, 1, &stories()[0].furi[0].name), (1, 2, &stem)]);
+        let e = load_story(dir.path(), &Options::default()).unwrap_err().to_string();
+        assert!(e.contains(&format!("{stem}.csv")) && e.contains("without its first take"), "{e}");
+        assert_eq!(e.lines().count(), 1);
+    }
+
+    #[test]
+    fn an_unreadable_take_is_an_error_naming_it() {
+        let name = stories()[0].furi[0].name.clone();
+        let (dir, _) = story_folder(&[(0, 1, &name)]);
+        std::fs::write(dir.path().join(format!("{name}.take2.csv")), "not,a\nmarker file").unwrap();
+        let e = load_story(dir.path(), &Options::default()).unwrap_err().to_string();
+        assert!(e.contains(&format!("{name}.take2.csv")), "{e}");
+    }
+
+    #[test]
+    fn a_take_of_another_length_is_left_out_with_a_warning() {
+        let name = stories()[0].furi[0].name.clone();
+        let take2 = format!("{name}.take2");
+        let (dir, toml) = story_folder(&[(0, 1, &name), (0, 2, &take2)]);
+        // The second take's span cut to a third of a second: not the same furi.
+        let toml: String = toml
+            .split("[furi.")
+            .filter(|s| !s.is_empty())
+            .map(|s| {
+                if s.starts_with(&format!("\"{take2}\"")) {
+                    format!("[furi.\"{take2}\"]\nstart_s = 1.3\nend_s = 1.6\n")
+                } else {
+                    format!("[furi.{s}")
+                }
+            })
+            .collect();
+        std::fs::write(dir.path().join("story.toml"), toml).unwrap();
+        let story = load_story(dir.path(), &Options::default()).unwrap();
+        assert_eq!(story.references.len(), 1);
+        assert!(story.references[0].band.is_none());
+        let w = story.warnings();
+        assert!(
+            w.iter().any(|w| w.contains(&format!("{take2}.csv")) && w.contains("left out of the teacher's band")),
+            "{w:?}"
+        );
+    }
+}

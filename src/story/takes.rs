@@ -178,20 +178,3 @@ fn with_band(mut takes: Vec<Reference>, choice: TakeChoice) -> Reference {
     reference.takes = takes;
     reference
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn take_numbers_come_from_the_stem() {
-        assert_eq!(take_of("01_nami"), ("01_nami", 1));
-        assert_eq!(take_of("01_nami.take2"), ("01_nami", 2));
-        assert_eq!(take_of("01_nami.take12"), ("01_nami", 12));
-        // Not a take number: a furi of its own.
-        assert_eq!(take_of("01_nami.take1"), ("01_nami.take1", 1));
-        assert_eq!(take_of("01_nami.takeX"), ("01_nami.takeX", 1));
-        assert_eq!(take_of("01_nami.take+2"), ("01_nami.take+2", 1));
-        assert_eq!(take_of(".take2"), (".take2", 1));
-    }
-}

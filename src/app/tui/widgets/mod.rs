@@ -1,5 +1,6 @@
 //! The panes, each drawn from the state alone.
 
+pub mod band;
 pub mod details;
 pub mod figure;
 pub mod furi_table;

@@ -7,7 +7,10 @@
 //! along the trace, the teacher's within half a turn of the student's, and left out
 //! (a gap) where the direction is near vertical and the azimuth means nothing.
 
-use super::{STUDENT, TEACHER, cut_middle};
+use super::{STUDENT, TEACHER, band, cut_middle};
+
+/// A student bar outside the teacher's band (several takes).
+const OUTSIDE_BAND: Color = Color::LightRed;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
 use crate::figures::traces::drawn_values;
@@ -118,7 +121,11 @@ fn draw_angle(
     let vertical = student.iter().all(Option::is_none) && !trace.student.is_empty();
     let diff = match mean_diff(furi, &trace.name) {
         Some(_) if vertical => "near vertical".to_string(),
-        Some(d) => format!("|Δ| {d:.1}°"),
+        Some(d) => match band::z_rms(furi, &trace.name) {
+            // With several teacher takes: how many of her spreads off, too.
+            Some(z) => format!("|Δ| {d:.1}° z{z:.1}"),
+            None => format!("|Δ| {d:.1}°"),
+        },
         None => String::new(),
     };
     let label = Paragraph::new(vec![
@@ -141,10 +148,12 @@ fn draw_angle(
     let (lo, hi) = range(&student, &teacher);
     let width = plot.width as usize;
     let cursor = (points > 0).then(|| point * width / points.max(1));
+    let outside = band::outside(furi, trace);
     for (row, (values, colour, tag)) in [(&student, STUDENT, "S"), (&teacher, TEACHER, "T")]
         .into_iter()
         .enumerate()
     {
+        let marks = if row == 0 { outside.as_deref() } else { None };
         let y = plot.y + row as u16;
         frame.render_widget(
             Paragraph::new(Line::styled(tag, Style::new().fg(colour))),
@@ -155,7 +164,7 @@ fn draw_angle(
                 height: 1,
             },
         );
-        let bars = bars(values, width, lo, hi, cursor);
+        let bars = bars(values, width, lo, hi, cursor, marks);
         let spark = Sparkline::default()
             .data(bars)
             .max(8)
@@ -192,13 +201,15 @@ fn range(student: &[Option<f64>], teacher: &[Option<f64>]) -> (f64, f64) {
 }
 
 /// `values` resampled to `width` bars on 1..=8 (the eight heights of a one-row
-/// sparkline; the lowest value still shows), the cursor's bar highlighted.
+/// sparkline; the lowest value still shows), the cursor's bar highlighted, and the
+/// bars `outside` marks (outside the teacher's band) in the band's colour.
 fn bars(
     values: &[Option<f64>],
     width: usize,
     lo: f64,
     hi: f64,
     cursor: Option<usize>,
+    outside: Option<&[Option<bool>]>,
 ) -> Vec<SparklineBar> {
     if values.is_empty() {
         return Vec::new();
@@ -216,6 +227,8 @@ fn bars(
                         .fg(Color::White)
                         .add_modifier(Modifier::REVERSED),
                 ))
+            } else if outside.and_then(|o| o.get(i).copied().flatten()) == Some(true) {
+                bar.style(Some(Style::new().fg(OUTSIDE_BAND)))
             } else {
                 bar
             }
