@@ -27,7 +27,11 @@ fn take(seed: &str, story: usize, furi: usize, take: u32) -> Reference {
     let (recording, span) =
         render_teacher_take(&dancer, &stories[story], furi, take, SAMPLE_RATE).unwrap();
     let name = stories[story].furi[furi].name.clone();
-    let name = if take == 1 { name } else { format!("{name}.take{take}") };
+    let name = if take == 1 {
+        name
+    } else {
+        format!("{name}.take{take}")
+    };
     let file = PathBuf::from(format!("{name}.csv"));
     let prepared = prepare_recording(&file, recording, &Options::default()).unwrap();
     let rate = prepared.body.rate;
@@ -84,7 +88,11 @@ fn measure(seed: &str) -> Figures {
             for student in &takes[POPULATION_TAKES as usize..] {
                 let (path, _) = aligned_onto(&three, student).unwrap();
                 let path: Vec<(usize, usize)> = path.iter().map(|&(t, s)| (s, t)).collect();
-                for (a, values) in band.z_along(&student.prepared.angles, &path).iter().enumerate() {
+                for (a, values) in band
+                    .z_along(&student.prepared.angles, &path)
+                    .iter()
+                    .enumerate()
+                {
                     if floor_of[a] {
                         z_floored.extend(values);
                     } else {
@@ -92,7 +100,11 @@ fn measure(seed: &str) -> Figures {
                     }
                 }
             }
-            Figures { ratios, z, z_floored }
+            Figures {
+                ratios,
+                z,
+                z_floored,
+            }
         })
         .collect();
     Figures {
@@ -111,7 +123,10 @@ fn median(values: &[f64]) -> f64 {
 fn mean_sd(values: &[f64]) -> (f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
-    (mean, (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+    (
+        mean,
+        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt(),
+    )
 }
 
 fn check(split: &str, seeds: &[&str]) {
@@ -242,9 +257,14 @@ mod folders {
     /// and returns its true span's line for story.toml.
     fn write_take(dir: &Path, furi: usize, take: u32, stem: &str) -> String {
         let stories = stories();
-        let (recording, span) =
-            render_teacher_take(&varying_teacher("band folders"), &stories[0], furi, take, SAMPLE_RATE)
-                .unwrap();
+        let (recording, span) = render_teacher_take(
+            &varying_teacher("band folders"),
+            &stories[0],
+            furi,
+            take,
+            SAMPLE_RATE,
+        )
+        .unwrap();
         let mut bytes = Vec::new();
         write_with_precision(&recording, 1, &mut bytes).unwrap();
         std::fs::write(dir.join(format!("{stem}.csv")), bytes).unwrap();
@@ -267,10 +287,19 @@ mod folders {
     fn three_takes_make_one_furi_with_a_band_and_the_report_keys() {
         let names: Vec<String> = stories()[0].furi.iter().map(|f| f.name.clone()).collect();
         let (a2, a3) = (format!("{}.take2", names[0]), format!("{}.take3", names[0]));
-        let (dir, toml) = story_folder(&[(0, 1, &names[0]), (0, 2, &a2), (0, 3, &a3), (1, 1, &names[1])]);
+        let (dir, toml) = story_folder(&[
+            (0, 1, &names[0]),
+            (0, 2, &a2),
+            (0, 3, &a3),
+            (1, 1, &names[1]),
+        ]);
         std::fs::write(dir.path().join("story.toml"), toml).unwrap();
         let story = load_story(dir.path(), &Options::default()).unwrap();
-        assert!(story.folder_warnings.is_empty(), "{:?}", story.folder_warnings);
+        assert!(
+            story.folder_warnings.is_empty(),
+            "{:?}",
+            story.folder_warnings
+        );
         assert_eq!(story.references.len(), 2, "two furi, not four");
         let first = &story.references[0];
         assert_eq!(first.name, names[0]);
@@ -289,9 +318,14 @@ mod folders {
         .unwrap();
         let prepared =
             prepare_recording(Path::new("take4.csv"), session, &Options::default()).unwrap();
-        let report = furi::analysis::analyze_prepared(&prepared, &story, &Options::default(), &mut |_| true)
+        let report =
+            furi::analysis::analyze_prepared(&prepared, &story, &Options::default(), &mut |_| true)
+                .unwrap();
+        let found = report
+            .furi
+            .iter()
+            .find(|f| f.present && f.name == names[0])
             .unwrap();
-        let found = report.furi.iter().find(|f| f.present && f.name == names[0]).unwrap();
         let band = found.band.as_ref().expect("several takes: band keys");
         assert_eq!(band.teacher_takes, 3);
         assert_eq!(band.teacher_durations_s.len(), 3);
@@ -305,7 +339,13 @@ mod folders {
         // One more take of the teacher is inside her variation.
         assert!(z.z_rms < 3.0, "{z:?}");
         let json = report.to_json();
-        for key in ["\"teacher_takes\"", "\"duration_z\"", "\"teacher_sd_deg\"", "\"z_rms\"", "\"within_teacher_range\""] {
+        for key in [
+            "\"teacher_takes\"",
+            "\"duration_z\"",
+            "\"teacher_sd_deg\"",
+            "\"z_rms\"",
+            "\"within_teacher_range\"",
+        ] {
             assert!(json.contains(key), "{key}");
         }
         let again = furi::report::Report::from_json(&json).unwrap();
@@ -317,8 +357,13 @@ mod folders {
     fn a_take_without_its_first_take_is_an_error_naming_it() {
         let stem = format!("{}.take2", stories()[0].furi[1].name);
         let (dir, _) = story_folder(&[(0, 1, &stories()[0].furi[0].name), (1, 2, &stem)]);
-        let e = load_story(dir.path(), &Options::default()).unwrap_err().to_string();
-        assert!(e.contains(&format!("{stem}.csv")) && e.contains("without its first take"), "{e}");
+        let e = load_story(dir.path(), &Options::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("{stem}.csv")) && e.contains("without its first take"),
+            "{e}"
+        );
         assert_eq!(e.lines().count(), 1);
     }
 
@@ -326,8 +371,14 @@ mod folders {
     fn an_unreadable_take_is_an_error_naming_it() {
         let name = stories()[0].furi[0].name.clone();
         let (dir, _) = story_folder(&[(0, 1, &name)]);
-        std::fs::write(dir.path().join(format!("{name}.take2.csv")), "not,a\nmarker file").unwrap();
-        let e = load_story(dir.path(), &Options::default()).unwrap_err().to_string();
+        std::fs::write(
+            dir.path().join(format!("{name}.take2.csv")),
+            "not,a\nmarker file",
+        )
+        .unwrap();
+        let e = load_story(dir.path(), &Options::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(&format!("{name}.take2.csv")), "{e}");
     }
 
@@ -354,7 +405,8 @@ mod folders {
         assert!(story.references[0].band.is_none());
         let w = story.warnings();
         assert!(
-            w.iter().any(|w| w.contains(&format!("{take2}.csv")) && w.contains("left out of the teacher's band")),
+            w.iter().any(|w| w.contains(&format!("{take2}.csv"))
+                && w.contains("left out of the teacher's band")),
             "{w:?}"
         );
     }

@@ -246,7 +246,12 @@ impl Band {
         let widen = (1.0 + 1.0 / self.takes as f64).sqrt();
         (0..student_pct.len().min(comparison::TEMPO_POINTS))
             .map(|q| {
-                let values: Vec<f64> = self.tempo_pct.iter().filter_map(|t| t.get(q)).copied().collect();
+                let values: Vec<f64> = self
+                    .tempo_pct
+                    .iter()
+                    .filter_map(|t| t.get(q))
+                    .copied()
+                    .collect();
                 let (mean, sd) = mean_sd(&values).unwrap_or((0.0, 0.0));
                 let sd = sd.max(TEACHER_TEMPO_SD_FLOOR_PCT);
                 (round2(sd), round2((student_pct[q] - mean) / (sd * widen)))

@@ -11,6 +11,7 @@
 //! Every figure is pure: a report (and the poses, for the stick figures) in, an SVG
 //! string out. It knows nothing of files, terminals or threads.
 
+pub mod band;
 pub mod chart;
 pub mod scale;
 pub mod stick;

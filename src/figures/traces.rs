@@ -93,12 +93,23 @@ pub fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
                 .map(|a| a.mean_abs_diff_deg);
             let (student, teacher) = drawn_values(trace, furi);
             let ranked = ranked(&trace.name, &student, &teacher);
+            let z = furi
+                .angles
+                .iter()
+                .find(|a| a.name == trace.name)
+                .and_then(|a| a.band.as_ref())
+                .map_or(String::new(), |b| format!(" · z {:.1}", b.z_rms));
             let title = match mean {
-                Some(m) if ranked => format!("{} · mean |Δ| {m:.1}°", trace.name),
+                Some(m) if ranked => format!("{} · mean |Δ| {m:.1}°{z}", trace.name),
                 Some(m) => format!("{} · mean |Δ| {m:.1}° · near vertical", trace.name),
                 None => trace.name.clone(),
             };
-            let mut chart = Chart::new(title, SIZE, span)
+            let mut chart = Chart::new(title, SIZE, span);
+            // With several teacher takes, her band behind her line.
+            if let Some(band) = super::band::layer(furi, trace, &x, (&student, &teacher)) {
+                chart = chart.layer(band);
+            }
+            let mut chart = chart
                 .layer(Layer::Line {
                     series: Series::new(x.clone(), teacher),
                     stroke: TEACHER,

@@ -57,7 +57,9 @@ pub fn group(
         if !firsts.iter().any(|f| f.name == *base) {
             return Err(Error::config(
                 &r.file,
-                format!("a take of furi '{base}' without its first take (a file named {base} with a marker-file extension)"),
+                format!(
+                    "a take of furi '{base}' without its first take (a file named {base} with a marker-file extension)"
+                ),
             ));
         }
     }
