@@ -76,9 +76,9 @@ fn measure(seed: &str) -> Figures {
             let angles = three.prepared.angles.defs.len();
             let mut ratios = Vec::new();
             let mut floor_of = vec![false; angles];
-            for a in 0..angles {
+            for (a, below) in floor_of.iter_mut().enumerate() {
                 if let (Some(t), Some(e)) = (truth.angle_sd_deg(a), band.angle_sd_deg(a)) {
-                    floor_of[a] = t < TEACHER_SD_FLOOR_DEG;
+                    *below = t < TEACHER_SD_FLOOR_DEG;
                     if t >= TEACHER_SD_FLOOR_DEG {
                         ratios.push(e / t);
                     }

@@ -1215,3 +1215,67 @@ fn error_rows_say_why_and_a_repeated_furi_keeps_its_colour() {
     assert_eq!(colours[0], colours[3], "01_hiraki twice, one colour");
     assert_ne!(colours[0], colours[1]);
 }
+
+/// With several teacher takes: each angle's label gives its z_rms, and the student's
+/// bars more than two of the teacher's spreads from her mean are light red, the
+/// others in the student's colour.
+#[test]
+fn the_teacher_band_marks_the_students_bars_outside_it() {
+    use furi::report::{AngleBand, FuriBand, TraceBand};
+    use ratatui::style::Color;
+    let size = (120, 40);
+    let mut report = (*hanami_take1()).clone();
+    let furi = &mut report.furi[0];
+    let trace = furi.traces[0].clone();
+    furi.angles[0].band = Some(AngleBand {
+        teacher_sd_deg: 1.0,
+        z: 0.4,
+        z_rms: 2.5,
+    });
+    furi.band = Some(FuriBand {
+        teacher_takes: 3,
+        teacher_durations_s: vec![4.0, 4.1, 3.9],
+        teacher_duration_mean_s: 4.0,
+        teacher_duration_sd_s: 0.1,
+        duration_z: 0.5,
+        within_teacher_range: true,
+        chains_z: Vec::new(),
+        teacher_tempo_sd_pct: Vec::new(),
+        tempo_z: Vec::new(),
+        trace_band: vec![TraceBand {
+            name: trace.name.clone(),
+            // The band around the student's own line in the first half, 10 deg
+            // off it in the second.
+            teacher_mean: trace
+                .student
+                .iter()
+                .enumerate()
+                .map(|(i, s)| s.map(|s| if i < POINTS / 2 { s } else { s + 10.0 }))
+                .collect(),
+            teacher_sd: vec![Some(1.0); trace.student.len()],
+        }],
+    });
+    let app = app_with(size, Arc::new(report));
+    let (text, buf) = render_styled(&app, size);
+    let row = text
+        .lines()
+        .filter(|l| !l.starts_with("     "))
+        .position(|l| l.contains(&format!("{} ", trace.name)) && l.contains(" S "))
+        .unwrap_or_else(|| panic!("{} shown: {text}", trace.name)) as u16;
+    assert!(text.contains("z2.5"), "{text}");
+    let (mut outside, mut inside) = (0, 0);
+    for x in 0..size.0 {
+        let cell = &buf[(x, row)];
+        if ('▁'..='█').contains(&cell.symbol().chars().next().unwrap_or(' ')) {
+            if cell.fg == Color::LightRed {
+                outside += 1;
+            } else {
+                inside += 1;
+            }
+        }
+    }
+    assert!(
+        outside > 10 && inside > 10,
+        "outside {outside}, inside {inside}"
+    );
+}
