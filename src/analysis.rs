@@ -272,14 +272,23 @@ fn match_reference<'a>(
             reference.duration().0
         )
     });
-    let kernel_ref = KernelReference::new(ref_features.series());
+    // With several takes matched by their barycenter, the furi is found by it; the
+    // boundaries and the comparison stay on the first take.
+    let barycenter = reference
+        .barycenter
+        .as_ref()
+        .filter(|b| b.0 == sf.set)
+        .map(|b| b.1.resampled(rate).decimated(factor))
+        .filter(|b| b.frames() >= 2 && b.dims == ref_features.dims);
+    let found_by = barycenter.as_ref().unwrap_or(&ref_features);
+    let kernel_ref = KernelReference::new(found_by.series());
     let ends = matching::subsequence(&kernel_ref, sf.features.series());
     let chance = placement::chance_level(&ends);
     let matched = Matched {
         reference,
         candidates: placement::Candidates {
             ends,
-            reference_frames: ref_features.frames(),
+            reference_frames: found_by.frames(),
             chance,
         },
         features: ref_features,

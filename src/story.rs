@@ -61,6 +61,9 @@ pub struct Reference {
     pub takes: Vec<Reference>,
     /// The teacher's mean and spread over all takes, with two or more.
     pub band: Option<Arc<crate::compare::band::Band>>,
+    /// The takes' DTW barycenter on the first take's frames and the feature set it
+    /// is in, when the takes are matched by it ([`TakeChoice::Barycenter`]).
+    pub barycenter: Option<Arc<(FeatureSet, features::Features)>>,
 }
 
 impl Reference {
@@ -86,6 +89,7 @@ impl Reference {
             prepared,
             takes: Vec::new(),
             band: None,
+            barycenter: None,
         }
     }
 
@@ -295,6 +299,7 @@ pub fn load_story_choosing(
                 prepared,
                 takes: Vec::new(),
                 band: None,
+                barycenter: None,
             })
         })
         .collect();

@@ -200,10 +200,12 @@ mod matching {
         let one = evaluated(split, 1, TakeChoice::First);
         let first = evaluated(split, 3, TakeChoice::First);
         let medoid = evaluated(split, 3, TakeChoice::Medoid);
+        let barycenter = evaluated(split, 3, TakeChoice::Barycenter);
         for (label, e) in [
             ("one take", &one),
             ("three takes, first matched", &first),
             ("three takes, medoid matched", &medoid),
+            ("three takes, barycenter", &barycenter),
         ] {
             println!("{} {}", split.name(), row(label, e));
         }
@@ -409,5 +411,49 @@ mod folders {
                 && w.contains("left out of the teacher's band")),
             "{w:?}"
         );
+    }
+}
+
+mod dba {
+    use furi::features::Features;
+    use furi::matching::barycenter::barycenter;
+    use furi::units::Hz;
+
+    fn wave(frames: usize, amplitude: f32, speed: f32) -> Features {
+        let data = (0..frames)
+            .flat_map(|i| {
+                let t = i as f32 / frames as f32 * speed;
+                [amplitude * (t * 6.0).sin(), amplitude * (t * 6.0).cos()]
+            })
+            .collect();
+        Features {
+            rate: Hz(30.0),
+            dims: 2,
+            data,
+            filled: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_barycenter_of_one_take_twice_is_that_take() {
+        let a = wave(90, 1.0, 1.0);
+        let b = barycenter(&[&a, &a]).unwrap();
+        assert_eq!(b.frames(), a.frames());
+        for (x, y) in a.data.iter().zip(&b.data) {
+            assert!((x - y).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_barycenter_averages_amplitude_and_keeps_the_first_takes_length() {
+        let (a, b) = (wave(90, 1.0, 1.0), wave(100, 1.2, 1.0));
+        let c = barycenter(&[&a, &b]).unwrap();
+        assert_eq!(c.frames(), 90);
+        // Amplitude halfway, 1.1, away from the ends where the alignment pins.
+        let radius: Vec<f32> = (10..80)
+            .map(|i| (c.row(i)[0].powi(2) + c.row(i)[1].powi(2)).sqrt())
+            .collect();
+        let mean = radius.iter().sum::<f32>() / radius.len() as f32;
+        assert!((mean - 1.1).abs() < 0.03, "{mean}");
     }
 }

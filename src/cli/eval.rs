@@ -18,8 +18,9 @@ pub struct EvalArgs {
     #[arg(long)]
     pub json: bool,
     /// Which teacher take a furi with several is matched by: the first
-    /// (`NN_<furi>.csv`) or the medoid (the take closest to the others).
-    #[arg(long, value_parser = ["first", "medoid"], default_value = "first")]
+    /// (`NN_<furi>.csv`), the medoid (the take closest to the others), or the
+    /// takes' DTW barycenter (found by it, compared with the first).
+    #[arg(long, value_parser = ["first", "medoid", "barycenter"], default_value = "first")]
     pub teacher_take: String,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
@@ -32,6 +33,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         let options = args.analysis.options_for(dir)?;
         let choice = match args.teacher_take.as_str() {
             "medoid" => TakeChoice::Medoid,
+            "barycenter" => TakeChoice::Barycenter,
             _ => TakeChoice::First,
         };
         evaluations.push((dir, evaluate_choosing(dir, &options, choice)?));

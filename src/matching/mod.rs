@@ -4,6 +4,7 @@
 
 pub mod align;
 pub mod anchored;
+pub mod barycenter;
 pub mod boundary;
 pub mod confidence;
 pub mod edges;

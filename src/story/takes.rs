@@ -18,6 +18,9 @@ pub enum TakeChoice {
     First,
     /// The take closest to the others (least summed alignment cost): the medoid.
     Medoid,
+    /// The first take for the band and the comparison, the takes' DTW barycenter
+    /// ([`crate::matching::barycenter`]) for finding the furi.
+    Barycenter,
 }
 
 /// A take much shorter or longer than the first than this factor is another
@@ -152,7 +155,7 @@ fn with_band(mut takes: Vec<Reference>, choice: TakeChoice) -> Reference {
         return takes.remove(0);
     }
     let chosen = match choice {
-        TakeChoice::First => 0,
+        TakeChoice::First | TakeChoice::Barycenter => 0,
         TakeChoice::Medoid => medoid(&takes),
     };
     let mut reference = takes.remove(chosen);
@@ -177,6 +180,29 @@ fn with_band(mut takes: Vec<Reference>, choice: TakeChoice) -> Reference {
         &others,
     );
     reference.band = Some(Arc::new(band));
+    if choice == TakeChoice::Barycenter {
+        reference.barycenter = barycenter_of(&reference, &takes).map(Arc::new);
+    }
     reference.takes = takes;
     reference
+}
+
+/// The takes' barycenter in the first take's own feature set (the one a session
+/// with every marker matches in), at its rate.
+fn barycenter_of(
+    first: &Reference,
+    others: &[Reference],
+) -> Option<(FeatureSet, features::Features)> {
+    let body = &first.prepared.body;
+    let set = FeatureSet::common(body, body);
+    let own = features::compute_range(body, &set, first.span.range());
+    let more: Vec<features::Features> = others
+        .iter()
+        .filter(|t| FeatureSet::common(body, &t.prepared.body) == set)
+        .map(|t| {
+            features::compute_range(&t.prepared.body, &set, t.span.range()).resampled(first.rate())
+        })
+        .collect();
+    let all: Vec<&features::Features> = std::iter::once(&own).chain(&more).collect();
+    crate::matching::barycenter::barycenter(&all).map(|b| (set, b))
 }
