@@ -9,6 +9,7 @@
 mod util;
 
 mod bad_inputs;
+mod band;
 mod cli_analyze;
 mod cli_eval;
 mod cli_info_convert;

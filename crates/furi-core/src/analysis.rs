@@ -1,7 +1,7 @@
 //! The whole analysis of one session against one story, from file to report.
 
 use crate::body::features::{self, FeatureSet, Features};
-use crate::compare::against_teacher;
+use crate::compare::{against_teacher, band};
 use crate::error::{AnalysisError, Error};
 use crate::matching::{
     self, Reference as KernelReference, align, anchored, confidence, edges, placement,
@@ -272,14 +272,23 @@ fn match_reference<'a>(
             reference.duration().0
         )
     });
-    let kernel_ref = KernelReference::new(ref_features.series());
+    // With several takes matched by their barycenter, the furi is found by it; the
+    // boundaries and the comparison stay on the first take.
+    let barycenter = reference
+        .barycenter
+        .as_ref()
+        .filter(|b| b.0 == sf.set)
+        .map(|b| b.1.resampled(rate).decimated(factor))
+        .filter(|b| b.frames() >= 2 && b.dims == ref_features.dims);
+    let found_by = barycenter.as_ref().unwrap_or(&ref_features);
+    let kernel_ref = KernelReference::new(found_by.series());
     let ends = matching::subsequence(&kernel_ref, sf.features.series());
     let chance = placement::chance_level(&ends);
     let matched = Matched {
         reference,
         candidates: placement::Candidates {
             ends,
-            reference_frames: ref_features.frames(),
+            reference_frames: found_by.frames(),
             chance,
         },
         features: ref_features,
@@ -471,6 +480,7 @@ fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
         aligned_frames: Vec::new(),
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        band: None,
     }
 }
 
@@ -515,7 +525,7 @@ fn present_result(
         })
         .unwrap_or_default();
     let teacher_angles = &reference.prepared.angles;
-    let angles = against_teacher::angle_differences(&session.angles, teacher_angles, &path);
+    let mut angles = against_teacher::angle_differences(&session.angles, teacher_angles, &path);
     let chains = against_teacher::chain_differences(&angles);
     let tempo_pct = against_teacher::tempo_curve(&path, rate, teacher_rate);
     let (traces, aligned_frames) = against_teacher::traces(&session.angles, teacher_angles, &path);
@@ -523,8 +533,20 @@ fn present_result(
     let end_s = end_f / rate.0;
     let duration_s = end_s - start_s;
     let teacher_duration_s = reference.duration().0;
-    let score =
+    let mut score =
         against_teacher::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let band_result = reference.band.as_ref().map(|teacher_band| {
+        let result = teacher_band.furi_band(
+            &session.angles,
+            &path,
+            &mut angles,
+            duration_s,
+            &tempo_pct,
+            &aligned_frames,
+        );
+        score = band::furi_score(&angles, &session.angles, result.duration_z);
+        result
+    });
     FuriResult {
         name: reference.name.clone(),
         present: true,
@@ -553,6 +575,7 @@ fn present_result(
         aligned_frames,
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        band: band_result,
     }
 }
 

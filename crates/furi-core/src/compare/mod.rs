@@ -4,6 +4,7 @@
 //! eval`: [`evaluation`]).
 
 pub mod against_teacher;
+pub mod band;
 pub mod between_takes;
 pub mod evaluation;
 pub mod truth;
