@@ -362,7 +362,7 @@ fn found_result(
             (s as f64, e as f64, [None; 2])
         }
     };
-    let mut result = present_result(session, m, &sf.features, (start, end), p);
+    let mut result = present_result(session, m, &sf.features, (start, end), p, options);
     let name = |placing: Option<edges::Placing>| placing.map_or("anchored", edges::Placing::name);
     result.start_placed_by = name(placings[0]).to_string();
     result.end_placed_by = name(placings[1]).to_string();
@@ -471,6 +471,8 @@ fn absent_result(reference: &Reference, confidence: f64) -> FuriResult {
         aligned_frames: Vec::new(),
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        ma: Default::default(),
+        data_quality: Default::default(),
     }
 }
 
@@ -480,6 +482,7 @@ fn present_result(
     session_features: &Features,
     (start_f, end_f): (f64, f64),
     p: &placement::Placed,
+    options: &Options,
 ) -> FuriResult {
     let rate = session.body.rate;
     let reference = m.reference;
@@ -523,7 +526,29 @@ fn present_result(
     let end_s = end_f / rate.0;
     let duration_s = end_s - start_s;
     let teacher_duration_s = reference.duration().0;
-    let score = comparison::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let unweighted =
+        comparison::furi_score(&angles, &session.angles, duration_s, teacher_duration_s);
+    let samples = crate::compare::quality::FuriSamples::new(
+        &session.angles.defs,
+        &session.role_labels,
+        &session.gaps,
+        (start, end),
+    );
+    // Filled samples weigh less in the score; `angles` keep every sample alike.
+    let score = crate::compare::quality::weighted_joint_rms(
+        &session.angles,
+        teacher_angles,
+        &path,
+        &samples,
+    )
+    .map_or(unweighted, |r| {
+        comparison::score_of(r, duration_s, teacher_duration_s)
+    });
+    let data_quality = report::quality::FuriQuality {
+        angle_quality: samples.shares(&session.angles),
+        score_unweighted: Some(unweighted),
+    };
+    let ma = furi_ma(session, reference, (start_f, end_f), &path, options);
     FuriResult {
         name: reference.name.clone(),
         present: true,
@@ -552,7 +577,42 @@ fn present_result(
         aligned_frames,
         start_placed_by: String::new(),
         end_placed_by: String::new(),
+        ma,
+        data_quality,
     }
+}
+
+/// The holds and tempo thirds of a furi found from session frame `start` to `end`
+/// (fractional).
+fn furi_ma(
+    session: &PreparedRecording,
+    reference: &Reference,
+    (start, end): (f64, f64),
+    path: &comparison::FramePath,
+    options: &Options,
+) -> report::ma::FuriMa {
+    use crate::compare::ma::{Side, of_furi};
+    let rate = session.body.rate;
+    let student = Side {
+        body: &session.body,
+        first: start.round() as usize,
+        last: end.round() as usize,
+        span: (Seconds(start / rate.0), Seconds(end / rate.0)),
+        standing: session.body.rate.frames_in(options.standing),
+    };
+    let teacher = Side {
+        body: &reference.prepared.body,
+        first: reference.span.start.0,
+        last: reference.span.end.0.saturating_sub(1),
+        span: reference.exact,
+        standing: reference.rate().frames_in(options.standing),
+    };
+    of_furi(
+        &student,
+        &teacher,
+        path,
+        &crate::body::holds::HoldParams::default(),
+    )
 }
 
 fn build_report(

@@ -4,6 +4,9 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod ma;
+pub mod quality;
+
 pub const SCHEMA_VERSION: u32 = 1;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,6 +62,10 @@ pub struct GapNote {
     /// The stretches still missing after filling, the same way.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub unfilled: Vec<[usize; 2]>,
+    /// The stretches filled from the marker's rigid cluster, the same way (what else
+    /// of `gaps` is not `unfilled` the spline filled).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rigid: Vec<[usize; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,6 +134,13 @@ pub struct FuriResult {
     pub start_placed_by: String,
     #[serde(default)]
     pub end_placed_by: String,
+    /// Holds and tempo by thirds (`holds`, `skipped_holds`, `added_holds`,
+    /// `moving_share`, `teacher_moving_share`, `tempo_parts_pct`).
+    #[serde(flatten)]
+    pub ma: ma::FuriMa,
+    /// Data quality per angle (`angle_quality`, `score_unweighted`).
+    #[serde(flatten)]
+    pub data_quality: quality::FuriQuality,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -129,6 +129,8 @@ fn furi_result(i: usize, s: &FuriSpec, rate: f64) -> FuriResult {
         aligned_frames: aligned,
         start_placed_by: "movement".into(),
         end_placed_by: "movement".into(),
+        ma: Default::default(),
+        data_quality: Default::default(),
     }
 }
 
@@ -853,6 +855,7 @@ fn with_warnings(report: &Report) -> Arc<Report> {
         method: "spline".into(),
         gaps: vec![[600, 1400], [1500, 1530]],
         unfilled: vec![[600, 1000]],
+        rigid: Vec::new(),
     }];
     Arc::new(r)
 }

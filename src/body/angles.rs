@@ -290,6 +290,22 @@ pub fn azimuth(unit: Vec3) -> f32 {
 }
 
 impl AngleDef {
+    /// The roles a value of this angle is made of: its own, and for an elevation or
+    /// azimuth the waist's too, whose frame it is measured in.
+    pub fn roles(&self) -> Vec<Role> {
+        let waist = [Role::WaistBack, Role::WaistLeft, Role::WaistRight];
+        match self.measure {
+            Measure::Joint(a, b, c) => vec![a, b, c],
+            Measure::Twist(x, y) => x.into_iter().chain(y).collect(),
+            Measure::NormalElev(a, b, c) | Measure::NormalAzim(a, b, c) => {
+                [a, b, c].into_iter().chain(waist).collect()
+            }
+            Measure::SegmentElev(a, b) | Measure::SegmentAzim(a, b) => {
+                [a, b].into_iter().chain(waist).collect()
+            }
+        }
+    }
+
     /// The direction an elevation or azimuth column is measured on.
     fn direction(&self, posture: &[BodyPos; Role::COUNT]) -> Option<Vec3> {
         let p = |r: Role| {

@@ -4,4 +4,5 @@
 pub mod angles;
 pub mod body_frame;
 pub mod features;
+pub mod holds;
 pub mod onset;

@@ -221,7 +221,11 @@ pub fn furi_score(
     duration_s: f64,
     teacher_duration_s: f64,
 ) -> f64 {
-    let r = joint_rms(angles, student);
+    score_of(joint_rms(angles, student), duration_s, teacher_duration_s)
+}
+
+/// The score of a furi from its joint RMS `r` (degrees) and the two durations.
+pub fn score_of(r: f64, duration_s: f64, teacher_duration_s: f64) -> f64 {
     let timing = if duration_s > 0.0 && teacher_duration_s > 0.0 {
         (duration_s / teacher_duration_s).ln().abs()
     } else {

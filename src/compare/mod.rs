@@ -5,4 +5,6 @@
 pub mod comparison;
 pub mod consistency;
 pub mod evaluation;
+pub mod ma;
+pub mod quality;
 pub mod truth;

@@ -26,10 +26,16 @@ pub fn tempo_chart(furi: &FuriResult) -> Option<Chart> {
         .unwrap_or(Span::new(-10.0, 10.0))
         .symmetric(10.0);
     let mean = mean(&y);
-    let title = match mean {
+    let mut title = match mean {
         Some(m) => format!("Tempo against the teacher · mean {m:+.0} %"),
         None => "Tempo against the teacher".to_string(),
     };
+    if let Some(p) = &furi.ma.tempo_parts_pct {
+        title.push_str(&format!(
+            " · jo {:+.0} ha {:+.0} kyu {:+.0} %",
+            p.jo, p.ha, p.kyu
+        ));
+    }
     let mut chart = Chart::new(title, SIZE, Span::new(0.0, furi.duration_s.max(1e-3)));
     chart.y = Some(range);
     chart.x_desc = "seconds into the furi (student)".into();
@@ -37,6 +43,11 @@ pub fn tempo_chart(furi: &FuriResult) -> Option<Chart> {
     chart.x_labels = super::chart::XLabels::Numbers(1);
     Some(
         chart
+            .layer(Layer::Spans {
+                spans: student_holds(furi),
+                colour: super::SKY,
+                opacity: 0.35,
+            })
             .layer(Layer::Rule {
                 y: 0.0,
                 colour: MUTED,
@@ -50,6 +61,21 @@ pub fn tempo_chart(furi: &FuriResult) -> Option<Chart> {
                 },
             }),
     )
+}
+
+/// The student's holds (paired with the teacher's or added), seconds into the furi.
+pub fn student_holds(furi: &FuriResult) -> Vec<(f64, f64)> {
+    let paired = furi
+        .ma
+        .holds
+        .iter()
+        .map(|h| (h.student_start_s, h.student_end_s));
+    let added = furi.ma.added_holds.iter().map(|h| (h.start_s, h.end_s));
+    paired
+        .chain(added)
+        .map(|(a, b)| (a - furi.start_s, b - furi.start_s))
+        .filter(|(a, b)| a.is_finite() && b.is_finite() && b > a)
+        .collect()
 }
 
 fn mean(values: &[Option<f64>]) -> Option<f64> {

@@ -64,6 +64,9 @@ pub struct MarkerGaps {
     pub unfilled: Vec<(FrameSpan, Unfilled)>,
     /// The stretches missing before filling (for the share of each furi filled).
     pub runs: Vec<FrameSpan>,
+    /// The stretches filled from the rigid cluster (the rest of `runs` that is not
+    /// `unfilled` was filled by the spline).
+    pub rigid_runs: Vec<FrameSpan>,
 }
 
 impl MarkerGaps {
@@ -97,6 +100,11 @@ impl MarkerGaps {
                 .unfilled
                 .iter()
                 .map(|(s, _)| [s.start.0, s.end.0])
+                .collect(),
+            rigid: self
+                .rigid_runs
+                .iter()
+                .map(|s| [s.start.0, s.end.0])
                 .collect(),
         }
     }
@@ -133,6 +141,7 @@ pub fn fill_gaps(
             } else {
                 Vec::new()
             },
+            rigid_runs: Vec::new(),
         })
         .collect();
 
@@ -156,6 +165,7 @@ pub fn fill_gaps(
             }
             recording.set_trajectory(m, &trajectory);
             reports[m].rigid += filled.len();
+            reports[m].rigid_runs = frame_runs(filled.iter().map(|&(f, _)| f));
         }
     }
 
@@ -202,6 +212,18 @@ pub fn fill(recording: &mut Recording, max_gap: Frames, clusters: &[Vec<usize>])
         .iter()
         .map(MarkerGaps::note)
         .collect()
+}
+
+/// Ascending frames as maximal runs.
+fn frame_runs(frames: impl Iterator<Item = usize>) -> Vec<FrameSpan> {
+    let mut runs: Vec<FrameSpan> = Vec::new();
+    for f in frames {
+        match runs.last_mut() {
+            Some(run) if run.end.0 == f => run.end = Frame(f + 1),
+            _ => runs.push(FrameSpan::new(Frame(f), Frame(f + 1))),
+        }
+    }
+    runs
 }
 
 /// The maximal runs of missing samples of a trajectory.
@@ -564,6 +586,7 @@ mod tests {
                 method: "spline".into(),
                 gaps: vec![[100, 120]],
                 unfilled: Vec::new(),
+                rigid: Vec::new(),
             }]
         );
         let worst = (100..120)
@@ -625,6 +648,7 @@ mod tests {
                 method: "none".into(),
                 gaps: vec![[80, 131]],
                 unfilled: vec![[80, 131]],
+                rigid: Vec::new(),
             }
         );
         assert!(
@@ -697,6 +721,7 @@ mod tests {
         let report = fill_gaps(&mut rec, Frames(10), &[vec![0, 1, 2, 3]]);
         let lpsi = report.iter().find(|r| r.label == "LPSI").unwrap();
         assert_eq!((lpsi.rigid, lpsi.spline), (15, 5));
+        assert_eq!(lpsi.note().rigid, vec![[50, 55], [60, 70]]);
         assert_eq!(lpsi.method(), "rigid body + spline");
         // RASI's others are not all seen while it is out (LPSI is out too): spline only.
         let rasi = report.iter().find(|r| r.label == "RASI").unwrap();

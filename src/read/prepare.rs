@@ -6,6 +6,7 @@
 use crate::body::angles::AngleSeries;
 use crate::body::body_frame::BodyMotion;
 use crate::error::{AnalysisError, Error};
+use crate::read::marker_set::Role;
 use crate::read::marker_set::{MarkerSet, presets};
 use crate::read::{filter, gaps, readers, vertical};
 use crate::recording::{Format, Recording, UpAxis};
@@ -77,6 +78,9 @@ pub struct PreparedRecording {
     /// Which rule decided the vertical axis.
     pub up_source: String,
     pub gaps: Vec<GapNote>,
+    /// Per role (by [`Role::index`]), the labels of the markers that play it, to
+    /// find what gap filling did to each angle.
+    pub role_labels: Vec<Vec<String>>,
     pub body: BodyMotion,
     pub angles: AngleSeries,
     pub warnings: Vec<String>,
@@ -150,6 +154,16 @@ pub fn prepare_recording(
     }
     let recording = recording.to_y_up(up);
     let roles = resolved.extract(&recording);
+    let role_labels = Role::ALL
+        .iter()
+        .map(|&role| {
+            resolved
+                .markers_of(role)
+                .iter()
+                .filter_map(|&m| recording.labels().get(m).cloned())
+                .collect()
+        })
+        .collect();
     // Only the roles go on: the whole marker set is not kept for the analysis.
     let source = recording.meta.clone();
     drop(recording);
@@ -177,6 +191,7 @@ pub fn prepare_recording(
         up,
         up_source,
         gaps,
+        role_labels,
         body,
         angles,
         warnings,

@@ -21,6 +21,7 @@ pub mod capture;
 pub mod choreography;
 pub mod corpus;
 pub mod dancer;
+pub mod holds;
 pub mod kinematics;
 pub mod pose;
 pub mod rng;

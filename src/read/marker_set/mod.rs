@@ -388,6 +388,11 @@ impl ResolvedMarkerSet {
         !self.indices[role.index()].is_empty()
     }
 
+    /// The markers (indices into the recording) whose mean plays `role`.
+    pub fn markers_of(&self, role: Role) -> &[usize] {
+        &self.indices[role.index()]
+    }
+
     /// The role positions of a whole recording.
     pub fn extract(&self, recording: &Recording) -> RoleTrajectories {
         let frames = recording.frame_count();

@@ -99,7 +99,25 @@ impl Columns {
     }
 }
 
-fn row(i: usize, f: &FuriResult, c: &Columns) -> Row<'static> {
+/// The data-quality mark: `◐N` where N angles are mostly filled (flagged), `·`
+/// where none is.
+const DATA: usize = 4;
+
+fn data_cell(f: &FuriResult) -> Cell<'static> {
+    let flagged = f.data_quality.flagged().count();
+    if !f.present {
+        Cell::from("")
+    } else if flagged > 0 {
+        Cell::from(Span::styled(
+            format!("◐{flagged}"),
+            Style::new().fg(Color::Yellow),
+        ))
+    } else {
+        Cell::from(Span::styled("·", Style::new().fg(Color::DarkGray)))
+    }
+}
+
+fn row(i: usize, f: &FuriResult, c: &Columns, data: bool) -> Row<'static> {
     let dim = Style::new().fg(Color::DarkGray);
     let presence = if f.present {
         Span::styled(
@@ -164,6 +182,9 @@ fn row(i: usize, f: &FuriResult, c: &Columns) -> Row<'static> {
         }
         cells.push(Cell::from(presence));
         cells.push(Cell::from(Span::styled("-", dim)));
+    }
+    if data {
+        cells.push(data_cell(f));
     }
     Row::new(cells)
 }
@@ -243,11 +264,20 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
     }
     col("conf", CONF);
     col("score", SCORE);
+    // Reports made before the per-angle quality have no column for it.
+    let data = report
+        .furi
+        .iter()
+        .any(|f| !f.data_quality.angle_quality.is_empty())
+        && c.width() + 1 + DATA <= inner;
+    if data {
+        col("data", DATA);
+    }
     let rows: Vec<Row> = report
         .furi
         .iter()
         .enumerate()
-        .map(|(i, f)| row(i, f, &c))
+        .map(|(i, f)| row(i, f, &c, data))
         .collect();
     let highlight = if focused {
         Style::new().add_modifier(Modifier::REVERSED | Modifier::BOLD)

@@ -60,7 +60,17 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
     let trace_points = app.points().max(1);
     let x = app.point as f64 * last / (trace_points.saturating_sub(1)).max(1) as f64;
     let cursor = [(x, -top), (x, top)];
-    let datasets = vec![
+    // Each student hold as a bar along the foot of the chart, where the curve rarely is.
+    let foot = -top * 0.9;
+    let hold_bars: Vec<[(f64, f64); 2]> = crate::figures::tempo::student_holds(furi)
+        .into_iter()
+        .filter(|_| furi.duration_s > 0.0)
+        .map(|(a, b)| {
+            let at = |t: f64| (t / furi.duration_s * last).clamp(0.0, last);
+            [(at(a), foot), (at(b), foot)]
+        })
+        .collect();
+    let mut datasets = vec![
         Dataset::default()
             .data(&zero)
             .graph_type(GraphType::Line)
@@ -77,6 +87,17 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
             .marker(Marker::Braille)
             .style(Style::new().fg(Color::Cyan)),
     ];
+    datasets.extend(hold_bars.iter().map(|bar| {
+        Dataset::default()
+            .data(bar)
+            .graph_type(GraphType::Line)
+            .marker(Marker::Block)
+            .style(Style::new().fg(Color::Yellow))
+    }));
+    let block = match ma_summary(furi) {
+        Some(text) => block.title_bottom(Line::from(text).right_aligned()),
+        None => block,
+    };
     let chart = Chart::new(datasets)
         .block(block)
         .x_axis(
@@ -95,4 +116,36 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
                 .style(Style::new().fg(Color::DarkGray)),
         );
     frame.render_widget(chart, area);
+}
+
+/// The tempo by thirds and the holds in a line: `jo +3% ha -5% kyu +12% · ▄ 2 holds
+/// (1 skipped, 1 added)`; None for a report without them.
+pub fn ma_summary(furi: &crate::report::FuriResult) -> Option<String> {
+    let ma = &furi.ma;
+    let parts = ma.tempo_parts_pct.map(|p| {
+        format!(
+            "jo {}% ha {}% kyu {}%",
+            super::signed(p.jo, 0),
+            super::signed(p.ha, 0),
+            super::signed(p.kyu, 0)
+        )
+    });
+    let held = ma.holds.len() + ma.added_holds.len();
+    let holds = (held + ma.skipped_holds.len() > 0).then(|| {
+        let mut text = format!("▄ {held} hold{}", if held == 1 { "" } else { "s" });
+        let changes: Vec<String> = [
+            (ma.skipped_holds.len(), "skipped"),
+            (ma.added_holds.len(), "added"),
+        ]
+        .iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, what)| format!("{n} {what}"))
+        .collect();
+        if !changes.is_empty() {
+            text.push_str(&format!(" ({})", changes.join(", ")));
+        }
+        text
+    });
+    let text: Vec<String> = parts.into_iter().chain(holds).collect();
+    (!text.is_empty()).then(|| format!(" {} ", text.join(" · ")))
 }

@@ -157,6 +157,16 @@ impl Widget for Timeline<'_> {
                     ("━", style, format!("{:.1}s", f.teacher_duration_s))
                 };
                 buf.set_string(track.x + x0, y, fill.repeat(span), style);
+                let holds = if row == 0 {
+                    student_holds(f)
+                } else {
+                    teacher_holds(self.report, i)
+                };
+                for (a, b) in holds {
+                    let h0 = col(a).clamp(x0, x1 - 1);
+                    let h1 = col(b).clamp(h0 + 1, x1);
+                    buf.set_string(track.x + h0, y, HOLD.repeat((h1 - h0) as usize), style);
+                }
                 buf.set_stringn(track.x + x0, y, &label, span, style);
             }
         }
@@ -188,6 +198,19 @@ impl Widget for Timeline<'_> {
                     Style::new().fg(Color::Black).bg(Color::Cyan),
                 );
                 buf.set_string(track.x + 10, y, "━━ teacher duration   ··· gap", dim);
+                if self.report.furi.iter().any(|f| {
+                    !f.ma.holds.is_empty()
+                        || !f.ma.added_holds.is_empty()
+                        || !f.ma.skipped_holds.is_empty()
+                }) {
+                    buf.set_stringn(
+                        track.x + 41,
+                        y,
+                        format!("{HOLD} hold"),
+                        track.width.saturating_sub(41) as usize,
+                        dim,
+                    );
+                }
             } else {
                 buf.set_stringn(
                     track.x,
@@ -199,6 +222,33 @@ impl Widget for Timeline<'_> {
             }
         }
     }
+}
+
+/// How a hold is marked inside a span.
+const HOLD: &str = "▄";
+
+/// The student's holds in a furi (paired or added), session seconds.
+fn student_holds(f: &crate::report::FuriResult) -> Vec<(f64, f64)> {
+    f.ma.holds
+        .iter()
+        .map(|h| (h.student_start_s, h.student_end_s))
+        .chain(f.ma.added_holds.iter().map(|h| (h.start_s, h.end_s)))
+        .collect()
+}
+
+/// The teacher's holds of the `index`th furi (paired or skipped), on the session's
+/// axis as the teacher's line is drawn: from the student's start.
+fn teacher_holds(report: &Report, index: usize) -> Vec<(f64, f64)> {
+    let (Some(f), Some(reference)) = (report.furi.get(index), report.reference_of(index)) else {
+        return Vec::new();
+    };
+    let shift = f.start_s - reference.start_s;
+    f.ma.holds
+        .iter()
+        .map(|h| (h.teacher_start_s, h.teacher_end_s))
+        .chain(f.ma.skipped_holds.iter().map(|h| (h.start_s, h.end_s)))
+        .map(|(a, b)| (a + shift, b + shift))
+        .collect()
 }
 
 /// Seconds along the track, labels where they fit.
