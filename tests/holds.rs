@@ -163,3 +163,68 @@ fn the_same_furi_turned_and_moved_has_the_same_holds() {
         );
     }
 }
+
+/// The whole analysis on a student who dances the teacher's furi with its holds 1.25
+/// times slower, elsewhere in the room: every teacher hold is paired with the
+/// student's, each a quarter longer, none skipped or added, and each third of the
+/// furi 20 % slower.
+#[test]
+fn a_slower_student_s_holds_pair_with_the_teacher_s_and_are_longer() {
+    use furi::analysis::{Options, analyze_prepared};
+    use furi::story::{Reference, Story, TrimSource};
+    use furi::units::{Frame, FrameSpan};
+    let teacher_spec = swaying_held_spec();
+    let mut student_spec = HoldSpec {
+        tempo: teacher_spec.tempo * 1.25,
+        ..teacher_spec.clone()
+    };
+    student_spec.placing.x -= 800.0;
+    student_spec.placing.yaw -= 90.0;
+    let teacher = render(&teacher_spec).unwrap();
+    let student = render(&student_spec).unwrap();
+    let prepared_teacher = prepared(&teacher).unwrap();
+    let rate = prepared_teacher.body.rate.0;
+    let span = FrameSpan::new(
+        Frame((teacher.furi.0.0 * rate).round() as usize),
+        Frame((teacher.furi.1.0 * rate).round() as usize + 1),
+    );
+    let story = Story {
+        name: "holds".into(),
+        dir: "teacher/holds".into(),
+        references: vec![Reference::on_frames(
+            "01_furi".into(),
+            "teacher/holds/01_furi.csv".into(),
+            span,
+            TrimSource::StoryToml,
+            prepared_teacher,
+        )],
+        folder_warnings: Vec::new(),
+    };
+    let session = prepared(&student).unwrap();
+    let report = analyze_prepared(&session, &story, &Options::default(), &mut |_| true).unwrap();
+    let furi = &report.furi[0];
+    assert!(furi.present);
+    let ma = &furi.ma;
+    assert!(!ma.holds.is_empty());
+    assert!(
+        ma.skipped_holds.is_empty() && ma.added_holds.is_empty(),
+        "{ma:?}"
+    );
+    for h in &ma.holds {
+        assert!(
+            (h.duration_diff_s - 0.25 * h.teacher_duration_s).abs() < 0.1,
+            "{h:?}"
+        );
+    }
+    let parts = ma.tempo_parts_pct.unwrap();
+    for p in [parts.jo, parts.ha, parts.kyu] {
+        assert!((p + 20.0).abs() < 8.0, "{parts:?}");
+    }
+    let (moving, teacher_moving) = (ma.moving_share.unwrap(), ma.teacher_moving_share.unwrap());
+    assert!(moving > 0.0 && moving < 1.0 && (moving - teacher_moving).abs() < 0.05);
+    assert_eq!(
+        furi.data_quality.score_unweighted,
+        Some(furi.score),
+        "no sample filled"
+    );
+}

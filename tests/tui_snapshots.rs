@@ -1216,3 +1216,80 @@ fn error_rows_say_why_and_a_repeated_furi_keeps_its_colour() {
     assert_eq!(colours[0], colours[3], "01_hiraki twice, one colour");
     assert_ne!(colours[0], colours[1]);
 }
+
+/// Holds are marked on the timeline (student and teacher rows) and in the tempo pane
+/// (bars along its foot, the tempo by thirds and the count of holds in its title);
+/// a furi with an angle mostly filled has a data-quality mark in the furi table.
+#[test]
+fn holds_and_data_quality_are_marked() {
+    use furi::report::ma::{FuriMa, HoldDiff, HoldSpan, TempoParts};
+    use furi::report::quality::{AngleQuality, FuriQuality};
+    let size = (200, 50);
+    let mut report = (*hanami_take1()).clone();
+    let quality = |name: &str, filled: f64| AngleQuality {
+        name: name.into(),
+        measured_share: 1.0 - filled,
+        rigid_share: 0.0,
+        spline_share: filled,
+        missing_share: 0.0,
+        mostly_filled: filled > 0.2,
+    };
+    for f in report.furi.iter_mut().filter(|f| f.present) {
+        f.data_quality = FuriQuality {
+            angle_quality: vec![quality("r_elbow", 0.0), quality("l_elbow", 0.0)],
+            score_unweighted: Some(f.score),
+        };
+    }
+    let furi = &mut report.furi[0];
+    furi.data_quality.angle_quality[0] = quality("r_elbow", 0.35);
+    // 01_hiraki: 2.10-8.45 s; its teacher furi starts at 1.0 s in the teacher's file.
+    furi.ma = FuriMa {
+        holds: vec![HoldDiff {
+            teacher_start_s: 2.0,
+            teacher_end_s: 2.6,
+            teacher_duration_s: 0.6,
+            student_start_s: 3.2,
+            student_end_s: 3.9,
+            student_duration_s: 0.7,
+            duration_diff_s: 0.1,
+        }],
+        skipped_holds: vec![HoldSpan {
+            start_s: 5.0,
+            end_s: 5.4,
+            duration_s: 0.4,
+        }],
+        added_holds: vec![HoldSpan {
+            start_s: 6.0,
+            end_s: 6.5,
+            duration_s: 0.5,
+        }],
+        moving_share: Some(0.8),
+        teacher_moving_share: Some(0.84),
+        tempo_parts_pct: Some(TempoParts {
+            jo: 5.0,
+            ha: -8.0,
+            kyu: 12.0,
+        }),
+    };
+    let app = app_with(size, Arc::new(report));
+    let frame = render(&app, size);
+    let lines: Vec<&str> = frame.lines().collect();
+    let student_row = lines.iter().find(|l| l.contains("│student")).unwrap();
+    let teacher_row = lines.iter().find(|l| l.contains("│teacher")).unwrap();
+    // The paired hold falls under the label (underlined there); the added and the
+    // skipped ones after it.
+    assert!(student_row.contains('▄'), "{student_row}");
+    assert!(teacher_row.contains('▄'), "{teacher_row}");
+    // The tempo pane is 48 wide at 200x50: the holds' count without the details.
+    assert!(frame.contains("jo +5% ha -8% kyu +12% · ▄ 2 ┘"), "{frame}");
+    // The hold bars along the tempo pane's foot, just above its lowest label.
+    let foot = lines.iter().position(|l| l.contains("│-20%│")).unwrap();
+    let above = lines[foot - 1];
+    let tempo = &above[above.find("│    │").unwrap()..];
+    let tempo = &tempo[..tempo.find("││").unwrap()];
+    assert!(tempo.contains('█'), "{tempo}");
+    let header = lines.iter().find(|l| l.contains("conf")).unwrap();
+    assert!(header.contains("data"), "{header}");
+    assert!(frame.contains("◐1"), "{frame}");
+    snapshot("holds_and_quality", &app, size);
+}

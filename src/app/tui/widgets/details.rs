@@ -254,8 +254,19 @@ fn quality_lines(r: &Report, width: usize, out: &mut Vec<Line<'static>>) {
                             format!(" · most: marker {m}, {}", parts.join(", "))
                         })
                         .unwrap_or_default();
+                    // The angles the score weighs less for it, by name.
+                    let flagged: Vec<String> = f
+                        .data_quality
+                        .flagged()
+                        .map(|a| format!("{} {}", a.name, pct(a.rigid_share + a.spline_share)))
+                        .collect();
+                    let flagged = if flagged.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" · angles mostly filled: {}", flagged.join(", "))
+                    };
                     format!(
-                        "filled {} · missing {}{worst}",
+                        "filled {} · missing {}{worst}{flagged}",
                         pct(q.filled),
                         pct(q.missing)
                     )

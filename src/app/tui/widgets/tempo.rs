@@ -94,7 +94,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
             .marker(Marker::Block)
             .style(Style::new().fg(Color::Yellow))
     }));
-    let block = match ma_summary(furi) {
+    let block = match ma_summary(furi, area.width.saturating_sub(4) as usize) {
         Some(text) => block.title_bottom(Line::from(text).right_aligned()),
         None => block,
     };
@@ -118,9 +118,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
     frame.render_widget(chart, area);
 }
 
-/// The tempo by thirds and the holds in a line: `jo +3% ha -5% kyu +12% · ▄ 2 holds
-/// (1 skipped, 1 added)`; None for a report without them.
-pub fn ma_summary(furi: &crate::report::FuriResult) -> Option<String> {
+/// The tempo by thirds and the holds in a line of at most `width` characters:
+/// `jo +3% ha -5% kyu +12% · ▄ 2 holds (1 skipped, 1 added)`, shortened to
+/// `jo +3% ha -5% kyu +12% · ▄ 2` and then to the thirds alone where it must be;
+/// None for a report without them or a pane too narrow.
+pub fn ma_summary(furi: &crate::report::FuriResult, width: usize) -> Option<String> {
     let ma = &furi.ma;
     let parts = ma.tempo_parts_pct.map(|p| {
         format!(
@@ -131,21 +133,33 @@ pub fn ma_summary(furi: &crate::report::FuriResult) -> Option<String> {
         )
     });
     let held = ma.holds.len() + ma.added_holds.len();
-    let holds = (held + ma.skipped_holds.len() > 0).then(|| {
-        let mut text = format!("▄ {held} hold{}", if held == 1 { "" } else { "s" });
-        let changes: Vec<String> = [
-            (ma.skipped_holds.len(), "skipped"),
-            (ma.added_holds.len(), "added"),
-        ]
-        .iter()
-        .filter(|(n, _)| *n > 0)
-        .map(|(n, what)| format!("{n} {what}"))
-        .collect();
-        if !changes.is_empty() {
-            text.push_str(&format!(" ({})", changes.join(", ")));
-        }
-        text
-    });
-    let text: Vec<String> = parts.into_iter().chain(holds).collect();
-    (!text.is_empty()).then(|| format!(" {} ", text.join(" · ")))
+    let any = held + ma.skipped_holds.len() > 0;
+    let changes: Vec<String> = [
+        (ma.skipped_holds.len(), "skipped"),
+        (ma.added_holds.len(), "added"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+    .collect();
+    let plural = if held == 1 { "" } else { "s" };
+    let long = if changes.is_empty() {
+        format!("▄ {held} hold{plural}")
+    } else {
+        format!("▄ {held} hold{plural} ({})", changes.join(", "))
+    };
+    let short = format!("▄ {held}");
+    let join = |holds: Option<&str>| {
+        let text: Vec<&str> = parts.as_deref().into_iter().chain(holds).collect();
+        (!text.is_empty()).then(|| format!(" {} ", text.join(" · ")))
+    };
+    let candidates = if any {
+        vec![join(Some(&long)), join(Some(&short)), join(None)]
+    } else {
+        vec![join(None)]
+    };
+    candidates
+        .into_iter()
+        .flatten()
+        .find(|t| t.chars().count() <= width)
 }

@@ -157,6 +157,7 @@ impl Widget for Timeline<'_> {
                     ("━", style, format!("{:.1}s", f.teacher_duration_s))
                 };
                 buf.set_string(track.x + x0, y, fill.repeat(span), style);
+                buf.set_stringn(track.x + x0, y, &label, span, style);
                 let holds = if row == 0 {
                     student_holds(f)
                 } else {
@@ -165,9 +166,10 @@ impl Widget for Timeline<'_> {
                 for (a, b) in holds {
                     let h0 = col(a).clamp(x0, x1 - 1);
                     let h1 = col(b).clamp(h0 + 1, x1);
-                    buf.set_string(track.x + h0, y, HOLD.repeat((h1 - h0) as usize), style);
+                    for x in h0..h1 {
+                        mark_hold(&mut buf[(track.x + x, y)], fill);
+                    }
                 }
-                buf.set_stringn(track.x + x0, y, &label, span, style);
             }
         }
         if area.height >= 3 {
@@ -226,6 +228,17 @@ impl Widget for Timeline<'_> {
 
 /// How a hold is marked inside a span.
 const HOLD: &str = "▄";
+
+/// A hold over the span's fill is `▄`; over its label the label stays readable,
+/// underlined.
+fn mark_hold(cell: &mut ratatui::buffer::Cell, fill: &str) {
+    if cell.symbol() == fill {
+        cell.set_symbol(HOLD);
+    } else {
+        let style = cell.style().add_modifier(Modifier::UNDERLINED);
+        cell.set_style(style);
+    }
+}
 
 /// The student's holds in a furi (paired or added), session seconds.
 fn student_holds(f: &crate::report::FuriResult) -> Vec<(f64, f64)> {
