@@ -1280,8 +1280,11 @@ fn holds_and_data_quality_are_marked() {
     // skipped ones after it.
     assert!(student_row.contains('▄'), "{student_row}");
     assert!(teacher_row.contains('▄'), "{teacher_row}");
-    // The tempo pane is 48 wide at 200x50: the holds' count without the details.
-    assert!(frame.contains("jo +5% ha -8% kyu +12% · ▄ 2 ┘"), "{frame}");
+    // The tempo pane is 48 wide at 200x50: the student's holds against the teacher's.
+    assert!(
+        frame.contains("jo +5% ha -8% kyu +12% · ▄ 2/2 ┘"),
+        "{frame}"
+    );
     // The hold bars along the tempo pane's foot, just above its lowest label.
     let foot = lines.iter().position(|l| l.contains("│-20%│")).unwrap();
     let above = lines[foot - 1];

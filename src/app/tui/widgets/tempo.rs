@@ -120,7 +120,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
 
 /// The tempo by thirds and the holds in a line of at most `width` characters:
 /// `jo +3% ha -5% kyu +12% · ▄ 2 holds (1 skipped, 1 added)`, shortened to
-/// `jo +3% ha -5% kyu +12% · ▄ 2` and then to the thirds alone where it must be;
+/// `jo +3% ha -5% kyu +12% · ▄ 2/2` (the student's holds, the teacher's) and then to the thirds alone where it must be;
 /// None for a report without them or a pane too narrow.
 pub fn ma_summary(furi: &crate::report::FuriResult, width: usize) -> Option<String> {
     let ma = &furi.ma;
@@ -148,7 +148,8 @@ pub fn ma_summary(furi: &crate::report::FuriResult, width: usize) -> Option<Stri
     } else {
         format!("▄ {held} hold{plural} ({})", changes.join(", "))
     };
-    let short = format!("▄ {held}");
+    // The student's holds against the teacher's.
+    let short = format!("▄ {held}/{}", ma.holds.len() + ma.skipped_holds.len());
     let join = |holds: Option<&str>| {
         let text: Vec<&str> = parts.as_deref().into_iter().chain(holds).collect();
         (!text.is_empty()).then(|| format!(" {} ", text.join(" · ")))
