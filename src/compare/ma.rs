@@ -77,7 +77,8 @@ fn span_of(h: &Hold) -> HoldSpan {
 /// 1 minus the holds' share of the furi's time; None for a furi of no time.
 pub fn moving_share(holds: &[Hold], (start, end): (Seconds, Seconds)) -> Option<f64> {
     let length = end.0 - start.0;
-    if !(length > 0.0) {
+    // A NaN length (a furi with no time) has no share either.
+    if length.is_nan() || length <= 0.0 {
         return None;
     }
     let held: f64 = holds
@@ -96,7 +97,7 @@ pub fn tempo_parts(
     map: &dyn Fn(Seconds) -> Option<Seconds>,
 ) -> Option<TempoParts> {
     let third = (t1.0 - t0.0) / 3.0;
-    if !(third > 0.0) {
+    if third.is_nan() || third <= 0.0 {
         return None;
     }
     let teacher = [t0.0, t0.0 + third, t0.0 + 2.0 * third, t1.0];

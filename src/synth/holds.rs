@@ -44,7 +44,7 @@ impl HoldSpec {
         HoldSpec {
             seed,
             flowing: index % 4 == 3,
-            sway: if index % 2 == 0 {
+            sway: if index.is_multiple_of(2) {
                 0.0
             } else {
                 rng.range(0.5, 2.0)
