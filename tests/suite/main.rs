@@ -18,6 +18,7 @@ mod corpus;
 mod faults;
 mod figures;
 mod formats_tsv_bvh;
+mod holds;
 mod kernel_paths;
 mod layering;
 mod load;

@@ -4,6 +4,9 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod ma;
+pub mod quality;
+
 pub const SCHEMA_VERSION: u32 = 1;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,6 +62,10 @@ pub struct GapNote {
     /// The stretches still missing after filling, the same way.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub unfilled: Vec<[usize; 2]>,
+    /// The stretches filled from the marker's rigid cluster, the same way (what else
+    /// of `gaps` is not `unfilled` the spline filled).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rigid: Vec<[usize; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -131,6 +138,13 @@ pub struct FuriResult {
     /// take (see [`crate::compare::band`]).
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub band: Option<FuriBand>,
+    /// Holds and tempo by thirds (`holds`, `skipped_holds`, `added_holds`,
+    /// `moving_share`, `teacher_moving_share`, `tempo_parts_pct`).
+    #[serde(flatten)]
+    pub ma: ma::FuriMa,
+    /// Data quality per angle (`angle_quality`, `score_unweighted`).
+    #[serde(flatten)]
+    pub data_quality: quality::FuriQuality,
 }
 
 /// A found furi against the teacher's several takes (keys of the furi's object).
@@ -242,7 +256,7 @@ impl Report {
 
     /// The teacher reference of the `index`th furi: by position when the report lists
     /// one reference per furi, else by name (a furi danced twice).
-    pub(crate) fn reference_of(&self, index: usize) -> Option<&ReferenceInfo> {
+    pub fn reference_of(&self, index: usize) -> Option<&ReferenceInfo> {
         let furi = self.furi.get(index)?;
         let refs = &self.story.references;
         refs.get(index)

@@ -7,4 +7,6 @@ pub mod against_teacher;
 pub mod band;
 pub mod between_takes;
 pub mod evaluation;
+pub mod ma;
+pub mod quality;
 pub mod truth;
