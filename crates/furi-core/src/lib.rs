@@ -37,11 +37,6 @@ pub mod units;
 // The stages' modules by their own names too, as before the tree was grouped.
 pub use body::{angles, body_frame, features, onset};
 pub use compare::evaluation;
-// The names the two comparisons had before (`comparison` served `analyze`,
-// `consistency` served `compare`), kept only until the branches written against
-// them are merged.
-#[doc(hidden)]
-pub use compare::{against_teacher as comparison, between_takes as consistency};
 pub use read::{filter, gaps, marker_set, readers, vertical};
 
 pub use error::{AnalysisError, Error, ReadError, Result};

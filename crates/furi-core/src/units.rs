@@ -68,11 +68,6 @@ impl Hz {
     pub fn frame_at(self, time: Seconds) -> Frame {
         Frame((time.0 * self.0).round().max(0.0) as usize)
     }
-
-    /// The length of one frame.
-    pub fn period(self) -> Seconds {
-        Seconds(1.0 / self.0)
-    }
 }
 
 impl fmt::Display for Hz {

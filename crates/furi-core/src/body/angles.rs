@@ -202,11 +202,6 @@ pub fn all() -> Vec<AngleDef> {
         .collect()
 }
 
-/// The index of an angle in [`all`].
-pub fn index_of(name: &str) -> Option<usize> {
-    all().iter().position(|d| d.name == name)
-}
-
 /// Angle groups for chain-level comparison (METHOD.md section 6).
 pub const CHAINS: [(&str, &[&str]); 4] = [
     (

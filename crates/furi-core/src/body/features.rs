@@ -544,21 +544,6 @@ pub(crate) fn activity(features: &Features) -> Vec<f32> {
         .collect()
 }
 
-/// The activity of a held pose: the median over the standing pose at the start.
-pub fn noise_floor(activity: &[f32], standing: crate::units::Frames) -> f32 {
-    let end = standing.0.min(activity.len());
-    let mut held: Vec<f32> = activity[..end]
-        .iter()
-        .copied()
-        .filter(|a| a.is_finite())
-        .collect();
-    if held.is_empty() {
-        return 0.0;
-    }
-    let mid = held.len() / 2;
-    *held.select_nth_unstable_by(mid, f32::total_cmp).1
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
