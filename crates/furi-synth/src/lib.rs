@@ -85,6 +85,21 @@ pub fn render_teacher(
     furi: usize,
     rate: Hz,
 ) -> Result<(Recording, TruthSpan), AnalysisError> {
+    render_teacher_file(dancer, story, furi, 1, rate, |f| {
+        format!("teacher {} {}", story.name, f.name)
+    })
+}
+
+/// Take `take` of one furi laid out as a teacher's file (standing, the furi,
+/// standing), placed in the room and noised by a generator seeded with `seed_label`.
+pub(crate) fn render_teacher_file(
+    dancer: &Dancer,
+    story: &Story,
+    furi: usize,
+    take: u32,
+    rate: Hz,
+    seed_label: impl Fn(&Furi) -> String,
+) -> Result<(Recording, TruthSpan), AnalysisError> {
     check_rate(rate)?;
     let f = story.furi.get(furi).ok_or_else(|| {
         AnalysisError::Invalid(format!(
@@ -93,14 +108,14 @@ pub fn render_teacher(
             furi + 1
         ))
     })?;
-    let mut rng = Rng::derive(dancer.seed, &format!("teacher {} {}", story.name, f.name));
+    let mut rng = Rng::derive(dancer.seed, &seed_label(f));
     let mut builder = TimelineBuilder::new(
         dancer,
         random_placing(&mut rng, 1000.0),
         Rng::derive(rng.next_u64(), "sway"),
     );
     builder.hold(TEACHER_LEAD_S);
-    builder.furi(f, &dancer.performance(f, 1, 0));
+    builder.furi(f, &dancer.performance(f, take, 0));
     builder.hold(TEACHER_TAIL_S);
     let (timeline, spans) = builder.finish();
     let frames = frames_for(timeline.duration(), rate);

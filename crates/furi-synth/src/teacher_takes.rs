@@ -2,11 +2,8 @@
 //! differ in tempo, in the timing of each key, in the warp inside the furi and in
 //! amplitude, as a teacher's own takes do (a few percent), for the teacher's band.
 
-use super::capture::capture;
 use super::dancer::{Dancer, Style};
-use super::rng::Rng;
-use super::timeline::TimelineBuilder;
-use super::{Story, TEACHER_LEAD_S, TEACHER_TAIL_S, TruthSpan, frames_for, random_placing};
+use super::{Story, TruthSpan, render_teacher_file};
 use furi_core::error::AnalysisError;
 use furi_core::recording::Recording;
 use furi_core::units::Hz;
@@ -36,38 +33,7 @@ pub fn render_teacher_take(
     take: u32,
     rate: Hz,
 ) -> Result<(Recording, TruthSpan), AnalysisError> {
-    if !rate.is_usable() {
-        return Err(AnalysisError::Invalid(format!(
-            "frame rate {} is not a positive number",
-            rate.0
-        )));
-    }
-    let f = story.furi.get(furi).ok_or_else(|| {
-        AnalysisError::Invalid(format!(
-            "story {} has no furi number {}",
-            story.name,
-            furi + 1
-        ))
-    })?;
-    let mut rng = Rng::derive(
-        dancer.seed,
-        &format!("teacher take {take} {} {}", story.name, f.name),
-    );
-    let mut builder = TimelineBuilder::new(
-        dancer,
-        random_placing(&mut rng, 1000.0),
-        Rng::derive(rng.next_u64(), "sway"),
-    );
-    builder.hold(TEACHER_LEAD_S);
-    builder.furi(f, &dancer.performance(f, take, 0));
-    builder.hold(TEACHER_TAIL_S);
-    let (timeline, spans) = builder.finish();
-    let frames = frames_for(timeline.duration(), rate);
-    let mut noise = Rng::derive(rng.next_u64(), "noise");
-    let recording = capture(dancer, &timeline, rate, frames, &mut noise, &[])?;
-    let span = spans
-        .first()
-        .map(|s| TruthSpan::on_frames(&s.name, s.start, s.end, rate))
-        .ok_or_else(|| AnalysisError::Invalid("the teacher's timeline has no furi".into()))?;
-    Ok((recording, span))
+    render_teacher_file(dancer, story, furi, take, rate, |f| {
+        format!("teacher take {take} {} {}", story.name, f.name)
+    })
 }
