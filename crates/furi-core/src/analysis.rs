@@ -544,29 +544,30 @@ fn present_result(
         &session.gaps,
         (start, end),
     );
-    // Filled samples weigh less in the score; `angles` keep every sample alike.
-    let mut score = crate::compare::quality::weighted_joint_rms(
-        &session.angles,
-        teacher_angles,
-        &path,
-        &samples,
-    )
-    .map_or(unweighted, |r| {
-        against_teacher::score_of(r, duration_s, teacher_duration_s)
-    });
     let band_result = reference.band.as_ref().map(|teacher_band| {
-        let result = teacher_band.furi_band(
+        teacher_band.furi_band(
             &session.angles,
             &path,
             &mut angles,
             duration_s,
             &tempo_pct,
             &aligned_frames,
-        );
-        // With several takes the score is on z (every sample alike).
-        score = band::furi_score(&angles, &session.angles, result.duration_z);
-        result
+        )
     });
+    let score = match &band_result {
+        // With several takes the score is on z (every sample alike).
+        Some(result) => band::furi_score(&angles, &session.angles, result.duration_z),
+        // Filled samples weigh less in the score; `angles` keep every sample alike.
+        None => crate::compare::quality::weighted_joint_rms(
+            &session.angles,
+            teacher_angles,
+            &path,
+            &samples,
+        )
+        .map_or(unweighted, |r| {
+            against_teacher::score_of(r, duration_s, teacher_duration_s)
+        }),
+    };
     let data_quality = report::quality::FuriQuality {
         angle_quality: samples.shares(&session.angles),
         score_unweighted: Some(unweighted),
