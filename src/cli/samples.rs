@@ -53,6 +53,13 @@ pub(crate) struct MakeCorpusArgs {
     /// teacher's band, `NN_<furi>.take2.csv`, ...).
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=9))]
     pub teacher_takes: u32,
+    /// Synthetic stories per split, instead of the corpus's five (the first five are
+    /// the corpus's own, the rest new ones: a larger dev split to try things on).
+    #[arg(long, value_name = "N", conflicts_with = "small", value_parser = clap::value_parser!(u32).range(1..=200))]
+    pub stories: Option<u32>,
+    /// Real-motion cases per real take, instead of the corpus's three.
+    #[arg(long, value_name = "N", conflicts_with = "small", value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub real_cases: Option<u32>,
 }
 
 pub(super) fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
@@ -60,7 +67,13 @@ pub(super) fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
     let real = args.real.clone().unwrap_or_else(|| {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
     });
-    let size = if args.small { Size::SMALL } else { Size::FULL };
+    let mut size = if args.small { Size::SMALL } else { Size::FULL };
+    if let Some(n) = args.stories {
+        size.stories = n as usize;
+    }
+    if let Some(n) = args.real_cases {
+        size.real_cases = n as usize;
+    }
     for split in [Split::Dev, Split::Test] {
         if args.split.as_deref().is_some_and(|s| s != split.name()) {
             continue;

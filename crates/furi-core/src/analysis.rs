@@ -385,14 +385,24 @@ fn found_result(
         tempo_ratio: result.duration_s / result.teacher_duration_s,
         unseen_boundaries: placings
             .iter()
-            .filter(|p| matches!(p, Some(edges::Placing::FirstPass)))
+            .filter(|p| {
+                matches!(
+                    p,
+                    Some(edges::Placing::FirstPass | edges::Placing::Filled(_))
+                )
+            })
             .count() as u8,
+        boundary_certainty: placings
+            .iter()
+            .filter_map(|p| p.and_then(edges::Placing::fit))
+            .map(|fit| confidence::boundary_certainty(&fit))
+            .product(),
         disputed_boundaries: [start, end]
             .iter()
             .zip(&placings)
             .filter(|(at, placing)| match placing {
                 Some(edges::Placing::Pass { profile }) => {
-                    (*at - profile).abs() > edges::disputed_beyond(session.body.rate, tempo)
+                    (*at - profile.frame).abs() > edges::disputed_beyond(session.body.rate, tempo)
                 }
                 _ => false,
             })

@@ -128,7 +128,9 @@ pub struct FuriResult {
     pub aligned_frames: Vec<[usize; 2]>,
     /// How each boundary was placed: "pass" (where the student passes through the
     /// furi's first or last pose), "movement" (by the teacher's movement profile),
-    /// "first pass" (the student was not seen there: where the first pass put it),
+    /// "filled" (the student was not seen there: by the movement profile over the
+    /// samples filled over the gap), "first pass" (nothing fitted: where the first
+    /// pass put it),
     /// "anchored" (the paper's criterion); empty for an absent furi.
     #[serde(default)]
     pub start_placed_by: String,

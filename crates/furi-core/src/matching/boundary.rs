@@ -67,7 +67,17 @@ pub struct BoundaryFit {
     pub cost: f32,
     /// Session frames per teacher frame in the template.
     pub tempo: f64,
+    /// The best cost of the coarse offsets more than [`RIVAL_S`] from this one
+    /// (infinite if none): a rival place that fits almost as well makes the boundary
+    /// uncertain.
+    pub rival_cost: f32,
+    /// The share of the places tried in the window that could not be judged because
+    /// too little of the student was seen there: the boundary may be hidden there.
+    pub unseen_share: f64,
 }
+
+/// How far (seconds, at the furi's tempo) another place must lie to be a rival.
+pub const RIVAL_S: f64 = 0.25;
 
 /// The search around one first-pass boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +88,8 @@ pub struct Search {
     pub tempo: f64,
     /// How far from the guess the boundary may move, frames.
     pub window: usize,
+    /// How far another place must lie to be a rival, frames.
+    pub rival_frames: f64,
 }
 
 /// Tempos tried around the furi's mean: within a factor of this either way,
@@ -216,10 +228,21 @@ pub fn place(
         .floor() as i64)
         .max(1);
     let first = (centre - window).max(0);
-    let mut coarse: Vec<(i64, f64, f32)> = (first..=centre + window)
+    let grid: Vec<(i64, Option<(i64, f64, f32)>)> = (first..=centre + window)
         .step_by(stride as usize)
-        .filter_map(best_tempo_at)
+        .map(|x| (x, best_tempo_at(x)))
         .collect();
+    let inside_session = |x: i64| {
+        let far = x as f64 + edge.inwards() * (template.series.frames() - 1) as f64 * search.tempo;
+        let last = (student.series.frames() - 1) as f64;
+        (0.0..=last).contains(&(x as f64)) && (0.0..=last).contains(&far)
+    };
+    let unseen = grid
+        .iter()
+        .filter(|(x, fit)| fit.is_none() && inside_session(*x))
+        .count();
+    let unseen_share = unseen as f64 / grid.len().max(1) as f64;
+    let mut coarse: Vec<(i64, f64, f32)> = grid.into_iter().filter_map(|(_, fit)| fit).collect();
     coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
     // Basins next to one another share offsets: each is fitted once (a repeat could
     // only tie, which never replaces the best).
@@ -246,10 +269,18 @@ pub fn place(
         (Some(a), Some(c)) if inside => parabola_vertex(f64::from(a), f64::from(fit), f64::from(c)),
         _ => 0.0,
     };
+    let rival_beyond = search.rival_frames;
+    let rival_cost = coarse
+        .iter()
+        .filter(|c| ((c.0 - offset) as f64).abs() > rival_beyond)
+        .map(|c| c.2)
+        .fold(f32::INFINITY, f32::min);
     Some(BoundaryFit {
         frame: offset as f64 + shift,
         cost: fit,
         tempo,
+        rival_cost,
+        unseen_share,
     })
 }
 
@@ -304,6 +335,7 @@ mod tests {
                 guess: 35.0,
                 tempo: 1.25,
                 window: 30,
+                rival_frames: 10.0,
             },
         )
         .unwrap();
@@ -327,6 +359,7 @@ mod tests {
                 guess: end + 15.0,
                 tempo: 1.0,
                 window: 25,
+                rival_frames: 10.0,
             },
         )
         .unwrap();
@@ -345,6 +378,7 @@ mod tests {
             guess: 50.0,
             tempo: 1.0,
             window: 40,
+            rival_frames: 10.0,
         };
         let fit = place(
             &Profile {
@@ -369,6 +403,7 @@ mod tests {
             guess: 5.0,
             tempo: 1.0,
             window: 3,
+            rival_frames: 10.0,
         };
         assert!(place_in(&student, &teacher[..40], Edge::Start, search).is_none());
     }

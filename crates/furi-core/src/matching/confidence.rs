@@ -19,6 +19,7 @@
 //!   the story's furi share can be passed at the end of one and the start of the
 //!   next).
 
+use super::boundary::BoundaryFit;
 use super::placement::PresenceRule;
 
 /// How far the tempo may stray from the story's before the confidence halves:
@@ -48,6 +49,40 @@ pub struct Evidence {
     /// How many were placed by the pass far from the movement profile's place: two
     /// estimates of one moment that disagree say it is uncertain.
     pub disputed_boundaries: u8,
+    /// The product of [`boundary_certainty`] over the boundaries the movement profile
+    /// was fitted at (1 where none was).
+    pub boundary_certainty: f64,
+}
+
+/// The movement profile's rival place and its fit, as odds that the boundary is
+/// within a quarter second: ln odds = 3.3 + 0.7 ln(margin) - 1.27 fit cost, where
+/// the margin is how much worse the best place more than [`super::boundary::RIVAL_S`]
+/// away fits, over the fit's own cost. Fitted by logistic regression on a dev split
+/// of 20 synthetic stories and 20 real-motion cases (`furi make-corpus --split dev
+/// --stories 20 --real-cases 10`, 946 boundaries); never on the test split.
+const CERTAINTY_INTERCEPT: f64 = 3.3;
+const CERTAINTY_PER_LN_MARGIN: f64 = 0.7;
+const CERTAINTY_PER_FIT_COST: f64 = -1.27;
+/// Margins are taken between these bounds (a unique place fits a thousand times
+/// better than anywhere else; the cost of a perfect fit is no smaller than this).
+const MARGIN_RANGE: (f64, f64) = (1e-3, 1e3);
+const SMALLEST_FIT_COST: f64 = 1e-3;
+
+/// How likely a boundary placed near this fit is within a quarter second: the odds
+/// above, times the share of the window where the student was seen enough to judge
+/// a place (the boundary may lie where she was not).
+pub fn boundary_certainty(fit: &BoundaryFit) -> f64 {
+    let cost = f64::from(fit.cost);
+    let rival = f64::from(fit.rival_cost);
+    let margin = if rival.is_finite() {
+        (rival - cost) / cost.max(SMALLEST_FIT_COST)
+    } else {
+        MARGIN_RANGE.1
+    };
+    let ln_odds = CERTAINTY_INTERCEPT
+        + CERTAINTY_PER_LN_MARGIN * margin.clamp(MARGIN_RANGE.0, MARGIN_RANGE.1).ln()
+        + CERTAINTY_PER_FIT_COST * cost;
+    (1.0 - fit.unseen_share) / (1.0 + (-ln_odds).exp())
 }
 
 /// What the evidence says of one found furi.
@@ -83,7 +118,7 @@ pub fn of_story(rule: &PresenceRule, found: &[Evidence]) -> Vec<Judgement> {
             let unseen = UNSEEN_BOUNDARY.powi(i32::from(e.unseen_boundaries));
             let disputed = DISPUTED_BOUNDARY.powi(i32::from(e.disputed_boundaries));
             Judgement {
-                confidence: presence * tempo * cost * unseen * disputed,
+                confidence: presence * tempo * cost * unseen * disputed * e.boundary_certainty,
                 present: presence * tempo >= 0.5,
             }
         })
@@ -157,6 +192,7 @@ mod tests {
             tempo_ratio,
             unseen_boundaries: 0,
             disputed_boundaries: 0,
+            boundary_certainty: 1.0,
         }
     }
 
@@ -222,6 +258,40 @@ mod tests {
         let c = confidences(&rule, &[e, evidence(0.05, 1.0)]);
         assert!(c[0] < 0.9 && c[0] > 0.5, "{c:?}");
         assert!(of_story(&rule, &[e])[0].present);
+    }
+
+    fn fit(cost: f32, rival_cost: f32, unseen_share: f64) -> BoundaryFit {
+        BoundaryFit {
+            frame: 100.0,
+            cost,
+            tempo: 1.0,
+            rival_cost,
+            unseen_share,
+        }
+    }
+
+    #[test]
+    fn a_boundary_with_a_rival_place_that_fits_as_well_is_uncertain() {
+        let unique = boundary_certainty(&fit(0.01, 0.5, 0.0));
+        let rivalled = boundary_certainty(&fit(0.01, 0.0101, 0.0));
+        let near_rival = boundary_certainty(&fit(0.01, 0.011, 0.0));
+        let alone = boundary_certainty(&fit(0.01, f32::INFINITY, 0.0));
+        assert!(unique > 0.99 && alone >= unique, "{unique} {alone}");
+        assert!(
+            rivalled < 0.6 && near_rival < 0.9,
+            "{rivalled} {near_rival}"
+        );
+        // The margin is relative: the same difference over a poor fit says less.
+        assert!(
+            boundary_certainty(&fit(0.3, 0.35, 0.0)) < boundary_certainty(&fit(0.01, 0.06, 0.0))
+        );
+    }
+
+    #[test]
+    fn a_window_half_unseen_halves_the_certainty() {
+        let seen = boundary_certainty(&fit(0.01, 0.5, 0.0));
+        let half = boundary_certainty(&fit(0.01, 0.5, 0.5));
+        assert!((half - seen / 2.0).abs() < 1e-12, "{seen} {half}");
     }
 
     #[test]

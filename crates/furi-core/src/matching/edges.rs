@@ -147,11 +147,13 @@ pub(crate) fn disputed_beyond(rate: Hz, tempo: f64) -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Placing {
     /// Where the student passes through the boundary pose; the movement profile
-    /// had put it at `profile` (session frames).
-    Pass { profile: f64 },
+    /// had put it at `profile.frame`.
+    Pass { profile: BoundaryFit },
     /// By the movement profile, with its fit.
     Profile(BoundaryFit),
-    /// Where the first pass put it: the student was not seen there, or nothing fitted.
+    /// By the movement profile over samples filled where the student was not seen.
+    Filled(BoundaryFit),
+    /// Where the first pass put it: nothing fitted.
     FirstPass,
 }
 
@@ -161,7 +163,18 @@ impl Placing {
         match self {
             Placing::Pass { .. } => "pass",
             Placing::Profile(_) => "movement",
+            Placing::Filled(_) => "filled",
             Placing::FirstPass => "first pass",
+        }
+    }
+
+    /// The movement profile's fit near the boundary, if one was made.
+    pub fn fit(self) -> Option<BoundaryFit> {
+        match self {
+            Placing::Pass { profile: fit } | Placing::Profile(fit) | Placing::Filled(fit) => {
+                Some(fit)
+            }
+            Placing::FirstPass => None,
         }
     }
 }
@@ -201,13 +214,43 @@ fn place_edge(
         guess: guess as f64,
         tempo,
         window,
+        rival_frames: boundary::RIVAL_S * rate.0 * tempo,
     };
-    let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
+    let fit = boundary::place(&speeds, &template, edge, search);
+    // Where the student was not seen, the samples filled over the gap are still a
+    // better guess than the first pass's coarse frame.
+    let (fit, filled) = match fit {
+        Some(fit) => (fit, false),
+        None => {
+            let speeds = Profile {
+                filled: &[],
+                ..speeds
+            };
+            let template = Profile {
+                filled: &[],
+                ..template
+            };
+            // A fit at the window's edge says only that the best place lies beyond
+            // it: over filled samples that is no place at all.
+            match boundary::place(&speeds, &template, edge, search)
+                .filter(|fit| (fit.frame - guess as f64).abs() < window as f64 - 1.0)
+            {
+                Some(fit) => (fit, true),
+                None => {
+                    return Placed {
+                        frame: guess as f64,
+                        placing: Placing::FirstPass,
+                    };
+                }
+            }
+        }
+    };
+    if filled {
         return Placed {
-            frame: guess as f64,
-            placing: Placing::FirstPass,
+            frame: fit.frame,
+            placing: Placing::Filled(fit),
         };
-    };
+    }
     let target: Vec<f32> = of_edge
         .pose
         .iter()
@@ -237,10 +280,11 @@ fn place_edge(
         rule,
         fit.frame,
         reach,
+        if edge == Edge::Start { 1.0 } else { -1.0 },
     ) {
         Some(frame) => Placed {
             frame,
-            placing: Placing::Pass { profile: fit.frame },
+            placing: Placing::Pass { profile: fit },
         },
         None => Placed {
             frame: fit.frame,

@@ -32,9 +32,10 @@ pub struct PassRule {
     pub smooth: usize,
 }
 
-/// The moment, within `reach` frames of `guess`, when the student passes closest to
-/// `target` (a pose: the first `target.len()` dimensions of `pose`), by the rule; None
-/// if she does not pass through it there. `speed` holds the summed speed of the parts
+/// The moment, within `reach` frames of `guess`, when the student passes through
+/// `target` (a pose: the first `target.len()` dimensions of `pose`), by the rule; of
+/// several passes, the one furthest in the direction `inwards` (+1 into the furi from
+/// a start, -1 from an end); None if she does not pass through it there. `speed` holds the summed speed of the parts
 /// in its first `parts` dimensions.
 pub(crate) fn pass_through(
     pose: &Profile<'_>,
@@ -44,6 +45,7 @@ pub(crate) fn pass_through(
     rule: PassRule,
     guess: f64,
     reach: usize,
+    inwards: f64,
 ) -> Option<f64> {
     let n = pose.series.frames();
     if n < 3 || target.is_empty() || target.len() > pose.series.dims {
@@ -85,7 +87,7 @@ pub(crate) fn pass_through(
         centre.saturating_sub(reach).max(1),
         (centre + reach).min(n - 2),
     );
-    let mut best: Option<(usize, f64)> = None;
+    let mut best: Option<usize> = None;
     for i in lo..=hi {
         let d = distance(i);
         let is_minimum = d.is_finite() && d <= distance(i - 1) && d < distance(i + 1);
@@ -102,11 +104,16 @@ pub(crate) fn pass_through(
         if !before.is_finite() || !after.is_finite() || low < rule.rise.max(rule.balance * high) {
             continue;
         }
-        if best.is_none_or(|(_, b)| d < b) {
-            best = Some((i, d));
+        // Of several passes, the one nearest the inside of the furi: a student who
+        // comes back to the pose in a ma between two furi passes it twice, and the
+        // furi starts where she leaves it for the last time (ends where she first
+        // arrives).
+        if best.is_none_or(|b: usize| (i as f64 - b as f64) * inwards > 0.0) {
+            best = Some(i);
         }
     }
-    let (i, d) = best?;
+    let i = best?;
+    let d = distance(i);
     // The pass is where the distance comes within half the rise of its least, in the
     // middle: a student who passes slowly lingers near the pose, and the frame nearest
     // to it is then any of several that noise decides between.
@@ -161,6 +168,10 @@ mod tests {
     }
 
     fn find(pose: &[f32], speed: &[f32], guess: f64) -> Option<f64> {
+        find_from(pose, speed, guess, 1.0)
+    }
+
+    fn find_from(pose: &[f32], speed: &[f32], guess: f64, inwards: f64) -> Option<f64> {
         pass_through(
             &Profile {
                 series: Series::new(pose, 1),
@@ -175,7 +186,21 @@ mod tests {
             rule(),
             guess,
             30,
+            inwards,
         )
+    }
+
+    #[test]
+    fn of_two_passes_the_one_inside_the_furi_is_taken() {
+        // Through the pose at frames 30.25 and 50.25, away from it in a ma between.
+        let (pose, speed) = track(
+            |i| 0.3 + 0.02 * (i - 30.25).abs().min((i - 50.25).abs()),
+            100,
+        );
+        let start = find_from(&pose, &speed, 40.0, 1.0).unwrap();
+        let end = find_from(&pose, &speed, 40.0, -1.0).unwrap();
+        assert!((start - 50.25).abs() < 0.1, "{start}");
+        assert!((end - 30.25).abs() < 0.1, "{end}");
     }
 
     #[test]
@@ -230,6 +255,7 @@ mod tests {
             rule(),
             45.0,
             30,
+            1.0,
         );
         assert_eq!(at, None);
     }
