@@ -193,6 +193,9 @@ fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32)
     if f1 < f2 { (x1, f1) } else { (x2, f2) }
 }
 
+/// An offset (frames), the tempo fitted there, and the fit's cost.
+type Fitted = (i64, f64, f32);
+
 /// Places one boundary by the movement profile: the offset (within the window) and
 /// tempo whose template fits best. `template` is the teacher's profile from its
 /// boundary inwards (forwards from a start, backwards from an end), at the session's
@@ -216,7 +219,7 @@ pub fn place(
         .map(|k| search.tempo * step.powi(k))
         .collect();
     let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
-    let best_tempo_at = |offset: i64| -> Option<(i64, f64, f32)> {
+    let best_tempo_at = |offset: i64| -> Option<Fitted> {
         tempos
             .iter()
             .filter_map(|&t| cost(offset, t).map(|c| (offset, t, c)))
@@ -228,7 +231,7 @@ pub fn place(
         .floor() as i64)
         .max(1);
     let first = (centre - window).max(0);
-    let grid: Vec<(i64, Option<(i64, f64, f32)>)> = (first..=centre + window)
+    let grid: Vec<(i64, Option<Fitted>)> = (first..=centre + window)
         .step_by(stride as usize)
         .map(|x| (x, best_tempo_at(x)))
         .collect();
@@ -242,12 +245,12 @@ pub fn place(
         .filter(|(x, fit)| fit.is_none() && inside_session(*x))
         .count();
     let unseen_share = unseen as f64 / grid.len().max(1) as f64;
-    let mut coarse: Vec<(i64, f64, f32)> = grid.into_iter().filter_map(|(_, fit)| fit).collect();
+    let mut coarse: Vec<Fitted> = grid.into_iter().filter_map(|(_, fit)| fit).collect();
     coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
     // Basins next to one another share offsets: each is fitted once (a repeat could
     // only tie, which never replaces the best).
     let mut fitted = vec![false; (centre + window - first + 1).max(0) as usize];
-    let mut best: Option<(i64, f64, f32)> = None;
+    let mut best: Option<Fitted> = None;
     for &(around, _, _) in coarse.iter().take(REFINED_BASINS) {
         let near = (around - stride + 1).max(first)..=(around + stride - 1).min(centre + window);
         for offset in near {

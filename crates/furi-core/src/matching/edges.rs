@@ -3,7 +3,7 @@
 //! movement profile ([`super::boundary`]), else where the first pass put them.
 
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
-use super::pass::{PassRule, pass_through};
+use super::pass::{Around, PassRule, pass_through};
 use crate::body::features::Features;
 use crate::units::Hz;
 
@@ -278,9 +278,11 @@ fn place_edge(
         student.parts,
         &target,
         rule,
-        fit.frame,
-        reach,
-        if edge == Edge::Start { 1.0 } else { -1.0 },
+        Around {
+            guess: fit.frame,
+            reach,
+            inwards: if edge == Edge::Start { 1.0 } else { -1.0 },
+        },
     ) {
         Some(frame) => Placed {
             frame,

@@ -32,6 +32,17 @@ pub struct PassRule {
     pub smooth: usize,
 }
 
+/// Where a pass is looked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Around {
+    /// The movement profile's boundary, session frames;
+    pub guess: f64,
+    /// how far from it, frames;
+    pub reach: usize,
+    /// +1 into the furi from a start, -1 from an end.
+    pub inwards: f64,
+}
+
 /// The moment, within `reach` frames of `guess`, when the student passes through
 /// `target` (a pose: the first `target.len()` dimensions of `pose`), by the rule; of
 /// several passes, the one furthest in the direction `inwards` (+1 into the furi from
@@ -43,9 +54,11 @@ pub(crate) fn pass_through(
     parts: usize,
     target: &[f32],
     rule: PassRule,
-    guess: f64,
-    reach: usize,
-    inwards: f64,
+    Around {
+        guess,
+        reach,
+        inwards,
+    }: Around,
 ) -> Option<f64> {
     let n = pose.series.frames();
     if n < 3 || target.is_empty() || target.len() > pose.series.dims {
@@ -184,9 +197,11 @@ mod tests {
             1,
             &[0.3],
             rule(),
-            guess,
-            30,
-            inwards,
+            Around {
+                guess,
+                reach: 30,
+                inwards,
+            },
         )
     }
 
@@ -253,9 +268,11 @@ mod tests {
             1,
             &[0.3],
             rule(),
-            45.0,
-            30,
-            1.0,
+            Around {
+                guess: 45.0,
+                reach: 30,
+                inwards: 1.0,
+            },
         );
         assert_eq!(at, None);
     }
