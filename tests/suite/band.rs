@@ -356,6 +356,61 @@ mod folders {
     }
 
     #[test]
+    fn takes_listed_in_story_toml_make_the_same_band_as_takes_named_so() {
+        let name = stories()[0].furi[0].name.clone();
+        let (a2, a3) = (format!("{name}.take2"), format!("{name}.take3"));
+        let (named, toml) = story_folder(&[(0, 1, &name), (0, 2, &a2), (0, 3, &a3)]);
+        std::fs::write(named.path().join("story.toml"), &toml).unwrap();
+        // The same files under names of their own, listed under the furi.
+        let (listed, _) = story_folder(&[(0, 1, &name), (0, 2, "monday"), (0, 3, "tuesday")]);
+        let toml = toml
+            .replace(&format!("\"{a2}\""), "monday")
+            .replace(&format!("\"{a3}\""), "tuesday")
+            .replacen(
+                &format!("[furi.\"{name}\"]\n"),
+                &format!("[furi.\"{name}\"]\ntakes = [\"monday.csv\", \"tuesday\"]\n"),
+                1,
+            );
+        std::fs::write(listed.path().join("story.toml"), &toml).unwrap();
+        let a = load_story(named.path(), &Options::default()).unwrap();
+        let b = load_story(listed.path(), &Options::default()).unwrap();
+        assert_eq!(b.references.len(), 1, "one furi, not three: {toml}");
+        assert_eq!(b.references[0].name, name);
+        assert_eq!(b.references[0].takes.len(), 2);
+        let (ba, bb) = (a.references[0].band.as_ref(), b.references[0].band.as_ref());
+        assert_eq!(bb.map(|b| b.takes), Some(3));
+        assert_eq!(format!("{ba:?}"), format!("{bb:?}"), "the same band");
+    }
+
+    #[test]
+    fn a_listed_take_that_names_no_file_or_the_furi_itself_is_an_error() {
+        let name = stories()[0].furi[0].name.clone();
+        let (dir, _) = story_folder(&[(0, 1, &name), (0, 2, "monday")]);
+        for (list, says) in [
+            ("[\"friday.csv\"]", "'friday.csv' names no teacher file"),
+            (
+                &format!("[\"{name}.csv\"]") as &str,
+                "is the furi's own file",
+            ),
+            ("[\"monday\", \"monday.csv\"]", "is already a take of furi"),
+        ] {
+            let toml = format!("[furi.{name}]\ntakes = {list}\n");
+            std::fs::write(dir.path().join("story.toml"), &toml).unwrap();
+            let e = load_story(dir.path(), &Options::default())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("story.toml") && e.contains(says), "{toml}: {e}");
+            assert_eq!(e.lines().count(), 1);
+        }
+        let toml = format!("[furi.{name}]\nstart_s = 1.0\ntakes = [\"monday\"]\n");
+        std::fs::write(dir.path().join("story.toml"), &toml).unwrap();
+        let e = load_story(dir.path(), &Options::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("both start_s and end_s, or neither"), "{e}");
+    }
+
+    #[test]
     fn a_take_without_its_first_take_is_an_error_naming_it() {
         let stem = format!("{}.take2", stories()[0].furi[1].name);
         let (dir, _) = story_folder(&[(0, 1, &stories()[0].furi[0].name), (1, 2, &stem)]);

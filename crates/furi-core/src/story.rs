@@ -13,7 +13,14 @@
 //! or else found by the motion rule of [`motion_span`].
 //!
 //! `NN_<furi>.take2.csv`, `.take3.csv`, ... are more takes of the same furi
-//! ([`takes`]): they make the teacher's band ([`crate::compare::band`]).
+//! ([`takes`]): they make the teacher's band ([`crate::compare::band`]). Takes named
+//! otherwise are listed under their furi (their own spans, if given, under their
+//! own stems; without start_s and end_s a furi's span is found by the motion rule):
+//!
+//! ```toml
+//! [furi.01_hiraki]
+//! takes = ["hiraki_monday.c3d", "hiraki_tuesday.c3d"]
+//! ```
 
 pub mod takes;
 
@@ -167,8 +174,68 @@ struct StoryToml {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SpanToml {
-    start_s: f64,
-    end_s: f64,
+    start_s: Option<f64>,
+    end_s: Option<f64>,
+    /// More takes of this furi: files of the folder, by name (or stem).
+    #[serde(default)]
+    takes: Vec<String>,
+}
+
+impl SpanToml {
+    /// The span given, if any: both times or neither.
+    fn given(&self, path: &Path, name: &str) -> Result<Option<(f64, f64)>, Error> {
+        match (self.start_s, self.end_s) {
+            (Some(start), Some(end)) => Ok(Some((start, end))),
+            (None, None) => Ok(None),
+            _ => Err(Error::config(
+                path,
+                format!("[furi.{name}]: give both start_s and end_s, or neither (the motion rule)"),
+            )),
+        }
+    }
+}
+
+/// The files story.toml lists as more takes of a furi: file stem -> (the furi, its
+/// place in the list). Every entry must name one file of the folder that is neither
+/// the furi's own nor listed twice nor a furi with takes of its own.
+fn listed_takes(
+    path: &Path,
+    spans: &BTreeMap<String, SpanToml>,
+    files: &[PathBuf],
+) -> Result<BTreeMap<String, (String, u32)>, Error> {
+    let mut listed: BTreeMap<String, (String, u32)> = BTreeMap::new();
+    for (furi, span) in spans {
+        for (k, entry) in span.takes.iter().enumerate() {
+            let named = |f: &&PathBuf| {
+                f.file_name().and_then(|n| n.to_str()) == Some(entry.as_str())
+                    || file_stem(f) == *entry
+            };
+            let Some(file) = files.iter().find(named) else {
+                return Err(Error::config(
+                    path,
+                    format!("[furi.{furi}] takes: '{entry}' names no teacher file in the folder"),
+                ));
+            };
+            let stem = file_stem(file);
+            let problem = if stem == *furi {
+                Some("is the furi's own file".to_string())
+            } else if let Some((other, _)) = listed.get(&stem) {
+                Some(format!("is already a take of furi '{other}'"))
+            } else if spans.get(&stem).is_some_and(|s| !s.takes.is_empty()) {
+                Some("is a furi with takes of its own".to_string())
+            } else {
+                None
+            };
+            if let Some(problem) = problem {
+                return Err(Error::config(
+                    path,
+                    format!("[furi.{furi}] takes: '{entry}' {problem}"),
+                ));
+            }
+            listed.insert(stem, (furi.clone(), k as u32));
+        }
+    }
+    Ok(listed)
 }
 
 /// Whether a folder entry is a marker file furi should read (not a temporary or
@@ -271,6 +338,7 @@ pub fn load_story_choosing(
             ));
         }
     }
+    let listed = listed_takes(&toml_path, &spans, &files)?;
     // The teacher's files are read and prepared on both cores; the first error in
     // file order is the one reported.
     let references: Vec<Result<Reference, Error>> = files
@@ -278,10 +346,14 @@ pub fn load_story_choosing(
         .map(|file| {
             let prepared = prepare(&file, options)?;
             let name = file_stem(&file);
-            let (span, exact, trimmed_by) = match spans.get(&name) {
-                Some(span) => (
-                    toml_span(&toml_path, &name, span, &prepared)?,
-                    (Seconds(span.start_s), Seconds(span.end_s)),
+            let given = match spans.get(&name) {
+                Some(span) => span.given(&toml_path, &name)?,
+                None => None,
+            };
+            let (span, exact, trimmed_by) = match given {
+                Some((start_s, end_s)) => (
+                    toml_span(&toml_path, &name, (start_s, end_s), &prepared)?,
+                    (Seconds(start_s), Seconds(end_s)),
                     TrimSource::StoryToml,
                 ),
                 None => {
@@ -304,7 +376,7 @@ pub fn load_story_choosing(
         })
         .collect();
     let references = references.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let (references, take_warnings) = takes::group(references, choice)?;
+    let (references, take_warnings) = takes::group_listed(references, choice, &listed)?;
     let name = dir
         .file_name()
         .and_then(|n| n.to_str())
@@ -341,33 +413,29 @@ fn read_story_toml(path: &Path) -> Result<BTreeMap<String, SpanToml>, Error> {
 fn toml_span(
     path: &Path,
     name: &str,
-    span: &SpanToml,
+    (start_s, end_s): (f64, f64),
     prepared: &PreparedRecording,
 ) -> Result<FrameSpan, Error> {
     let rate = prepared.body.rate;
     let frames = prepared.body.frame_count();
     let duration = rate.time_of(Frame(frames.saturating_sub(1))).0;
-    if !(span.start_s.is_finite()
-        && span.end_s.is_finite()
-        && 0.0 <= span.start_s
-        && span.start_s < span.end_s)
-    {
+    if !(start_s.is_finite() && end_s.is_finite() && 0.0 <= start_s && start_s < end_s) {
         return Err(Error::config(
             path,
             format!("[furi.{name}]: start_s must be >= 0 and before end_s"),
         ));
     }
-    if span.end_s > duration + 0.5 / rate.0 {
+    if end_s > duration + 0.5 / rate.0 {
         return Err(Error::config(
             path,
             format!(
                 "[furi.{name}]: end_s = {} is after the file's last frame at {duration:.3} s",
-                span.end_s
+                end_s
             ),
         ));
     }
-    let start = rate.frame_at(Seconds(span.start_s));
-    let end = Frame((rate.frame_at(Seconds(span.end_s)).0 + 1).min(frames));
+    let start = rate.frame_at(Seconds(start_s));
+    let end = Frame((rate.frame_at(Seconds(end_s)).0 + 1).min(frames));
     Ok(FrameSpan::new(start, end))
 }
 

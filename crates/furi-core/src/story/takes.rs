@@ -1,7 +1,8 @@
 //! Several teacher takes of one furi: `NN_<furi>.csv` is the first, and
 //! `NN_<furi>.take2.csv`, `NN_<furi>.take3.csv`, ... more takes of the same furi
 //! (any marker-file extension; their spans from story.toml under the file's stem,
-//! `[furi."NN_<furi>.take2"]`, or the motion rule). The takes are aligned onto one of
+//! `[furi."NN_<furi>.take2"]`, or the motion rule), and any files story.toml lists
+//! under `[furi.NN_<furi>] takes = [...]`. The takes are aligned onto one of
 //! them, the reference matched, and make its [`Band`].
 
 use super::Reference;
@@ -9,6 +10,7 @@ use crate::body::features::{self, FeatureSet};
 use crate::compare::band::{AlignedTake, Band};
 use crate::error::Error;
 use crate::matching::align;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// Which take is the reference matched and the band's time axis.
@@ -26,6 +28,9 @@ pub enum TakeChoice {
 /// A take much shorter or longer than the first than this factor is another
 /// movement, not the same furi danced again: left out of the band, with a warning.
 const TAKE_DURATION_RATIO_MAX: f64 = 2.0;
+
+/// The take number of the first take listed in story.toml.
+const LISTED_TAKES_AFTER: u32 = 1 << 20;
 
 /// The furi name and take number of a file stem: `01_nami.take2` is take 2 of
 /// `01_nami`; a stem without `.takeN` (N >= 2) is a first take.
@@ -45,14 +50,31 @@ pub fn group(
     references: Vec<Reference>,
     choice: TakeChoice,
 ) -> Result<(Vec<Reference>, Vec<String>), Error> {
+    group_listed(references, choice, &BTreeMap::new())
+}
+
+/// [`group`] with the takes story.toml lists: file stem -> (its furi, its place in
+/// the list).
+pub(crate) fn group_listed(
+    references: Vec<Reference>,
+    choice: TakeChoice,
+    listed: &BTreeMap<String, (String, u32)>,
+) -> Result<(Vec<Reference>, Vec<String>), Error> {
     let mut firsts: Vec<Reference> = Vec::new();
     let mut extra: Vec<(String, u32, Reference)> = Vec::new();
     for r in references {
-        let (base, take) = take_of(&r.name);
+        // story.toml's lists come after the takes numbered by name.
+        let (base, take) = match listed.get(&r.name) {
+            Some((furi, k)) => (furi.clone(), LISTED_TAKES_AFTER + k),
+            None => {
+                let (base, take) = take_of(&r.name);
+                (base.to_string(), take)
+            }
+        };
         if take == 1 {
             firsts.push(r);
         } else {
-            extra.push((base.to_string(), take, r));
+            extra.push((base, take, r));
         }
     }
     extra.sort_by_key(|(_, take, _)| *take);
