@@ -1281,6 +1281,18 @@ fn the_teacher_band_marks_the_students_bars_outside_it() {
         outside > 10 && inside > 10,
         "outside {outside}, inside {inside}"
     );
+    // The band's own row under the teacher's: 2 spreads widened for three takes,
+    // 2 x 1 x sqrt(4/3) = 2.3 deg, on the plot's scale, and its width in the label.
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with("     ")).collect();
+    let band_row = lines[row as usize + 2];
+    assert!(band_row.contains(" ± "), "{band_row}");
+    assert!(band_row.contains("band ±2.3°"), "{band_row}");
+    assert!(
+        lines[row as usize + 1].contains(" T "),
+        "{}",
+        lines[row as usize + 1]
+    );
+    snapshot("teacher_band", &app, size);
 }
 
 /// Holds are marked on the timeline (student and teacher rows) and in the tempo pane

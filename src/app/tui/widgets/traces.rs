@@ -1,7 +1,11 @@
 //! Angle traces of the selected furi: per angle, a sparkline of the student's angle
 //! (row `S`) and one of the teacher's (row `T`) at the aligned points of the warping
-//! path, on a common scale, with the angle's name and mean absolute difference. The
-//! cursor column is the point the stick figure shows.
+//! path, on a common scale, with the angle's name and mean absolute difference. With
+//! several teacher takes a third row (`±`) draws her band: at each point, how far
+//! the student may lie from the takes' mean and stay inside it, on the same scale
+//! (a bar as tall as the teacher's swing is a band as wide as her movement); the
+//! student's bars outside it are in the band's colour. The cursor column is the
+//! point the stick figure shows.
 //!
 //! Azimuths are drawn as the report page draws them (`figures::traces`): unwrapped
 //! along the trace, the teacher's within half a turn of the student's, and left out
@@ -11,6 +15,8 @@ use super::{STUDENT, TEACHER, band, cut_middle};
 
 /// A student bar outside the teacher's band (several takes).
 const OUTSIDE_BAND: Color = Color::LightRed;
+/// The band's own row.
+const BAND: Color = Color::DarkGray;
 use crate::app::tui::state::App;
 use crate::app::tui::ui::pane_block;
 use furi_core::figures::traces::drawn_values;
@@ -84,14 +90,15 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
     if inner.width <= label + TAG_WIDTH + 4 || inner.height < 2 {
         return;
     }
-    let fit = (inner.height / 2) as usize;
+    let rows = if furi.band.is_some() { 3 } else { 2 };
+    let fit = (inner.height / rows) as usize;
     let points = app.points();
     let order = app.angle_order();
     for (row, k) in (0..fit.min(n)).map(|r| (r, order[(app.angle + r) % n])) {
-        let y = inner.y + 2 * row as u16;
+        let y = inner.y + rows * row as u16;
         let area = Rect {
             y,
-            height: 2,
+            height: rows,
             ..inner
         };
         draw_angle(frame, area, label, furi, &furi.traces[k], app.point, points);
@@ -128,10 +135,18 @@ fn draw_angle(
         },
         None => String::new(),
     };
-    let label = Paragraph::new(vec![
+    let widths = band::half_widths(furi, trace);
+    let mut label_lines = vec![
         Line::styled(name, Style::new().add_modifier(Modifier::BOLD)),
         Line::styled(diff, Style::new().fg(Color::DarkGray)),
-    ]);
+    ];
+    if let Some(w) = widths.as_deref().and_then(band::median_half_width) {
+        label_lines.push(Line::styled(
+            format!("band ±{w:.1}°"),
+            Style::new().fg(BAND),
+        ));
+    }
+    let label = Paragraph::new(label_lines);
     frame.render_widget(
         label,
         Rect {
@@ -178,6 +193,38 @@ fn draw_angle(
             },
         );
     }
+    if let Some(widths) = widths.filter(|_| area.height >= 3) {
+        draw_band_row(frame, area, label_width, plot, &widths, hi - lo, cursor);
+    }
+}
+
+/// The `±` row: the band's half-width at each point, on the plot's scale.
+fn draw_band_row(
+    frame: &mut Frame,
+    area: Rect,
+    label_width: u16,
+    plot: Rect,
+    widths: &[Option<f64>],
+    scale: f64,
+    cursor: Option<usize>,
+) {
+    let y = plot.y + 2;
+    frame.render_widget(
+        Paragraph::new(Line::styled("±", Style::new().fg(BAND))),
+        Rect {
+            x: area.x + label_width,
+            y,
+            width: 1,
+            height: 1,
+        },
+    );
+    let bars = bars(widths, plot.width as usize, 0.0, scale, cursor, None);
+    let spark = Sparkline::default()
+        .data(bars)
+        .max(8)
+        .style(Style::new().fg(BAND))
+        .absent_value_symbol("·");
+    frame.render_widget(spark, Rect { y, ..plot });
 }
 
 /// The common scale of student and teacher.
