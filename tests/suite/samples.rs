@@ -154,7 +154,8 @@ fn samples_folder_stays_under_15_mb() {
 fn every_sample_file_reads_with_the_paper_labels() {
     let labels: Vec<String> = (1..=32).map(|n| n.to_string()).collect();
     let csvs = sample_csvs();
-    assert_eq!(csvs.len(), 6 + 14);
+    // Six teacher furi, two more takes of each of haru_no_umi's three, 14 sessions.
+    assert_eq!(csvs.len(), 6 + 6 + 14);
     for relative in csvs {
         let rec = read_path(&samples_dir().join(&relative)).unwrap();
         assert_eq!(rec.labels(), labels.as_slice(), "{}", relative.display());
@@ -279,7 +280,11 @@ fn ground_truth_is_ordered_inside_each_file_and_matches_the_motion() {
         ["01_nami", "02_tsukimi", "02_tsukimi", "03_ojigi"]
     );
 
-    assert_eq!(truth.teacher.len(), 6);
+    assert_eq!(
+        truth.teacher.len(),
+        6 + 6,
+        "haru_no_umi's furi in three takes"
+    );
     for teacher in &truth.teacher {
         let rec = read(&teacher.file);
         let last = (rec.frame_count() - 1) as f64 / rec.rate().0;
@@ -347,6 +352,41 @@ fn sample_motion_is_plausible() {
         assert!(
             knees.0 >= 90.0 && knees.1 <= 180.0 && knees.0 < 150.0,
             "{name}: knee angles {knees:?}"
+        );
+    }
+}
+
+/// haru_no_umi's teacher danced every furi three times: the story folder makes one
+/// furi of each three takes, with the band, and the band's duration spread is that of
+/// the takes' true spans.
+#[test]
+fn the_band_story_holds_three_takes_of_every_furi() {
+    let story = furi::story::load_story(
+        &samples_dir().join("teacher/haru_no_umi"),
+        &furi::analysis::Options::default(),
+    )
+    .unwrap();
+    assert_eq!(story.references.len(), 3);
+    let truth = ground_truth();
+    for r in &story.references {
+        assert_eq!(r.takes.len(), 2, "{}", r.name);
+        let band = r.band.as_ref().unwrap();
+        assert_eq!(band.takes, 3);
+        let durations: Vec<f64> = truth
+            .teacher
+            .iter()
+            .filter(|t| t.name == r.name || t.name.starts_with(&format!("{}.take", r.name)))
+            .map(|t| t.end_s - t.start_s)
+            .collect();
+        assert_eq!(durations.len(), 3, "{}", r.name);
+        // The takes differ as a teacher's do: by a few percent, not at all or by half.
+        let (lo, hi) = durations
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), d| (l.min(*d), h.max(*d)));
+        assert!(
+            hi / lo > 1.005 && hi / lo < 1.2,
+            "{}: {durations:?}",
+            r.name
         );
     }
 }

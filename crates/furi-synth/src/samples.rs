@@ -9,6 +9,7 @@
 //!   sessions/<story>/<student>_take<k>.csv
 //! ```
 
+use super::teacher_takes::{render_teacher_take, varying_teacher};
 use super::{Dancer, SAMPLE_RATE, Story, render_session, render_teacher, stories};
 use furi_core::compare::truth::{GroundTruth, SessionTruth, TeacherTruth, TruthSpan};
 use furi_core::read::readers::native_csv::write_with_precision;
@@ -103,13 +104,47 @@ fn story_toml(story: &Story, spans: &[TruthSpan]) -> String {
         story.title
     );
     for span in spans {
+        // A take's stem has a dot: quoted, as TOML wants it.
+        let key = if span.name.contains('.') {
+            format!("\"{}\"", span.name)
+        } else {
+            span.name.clone()
+        };
         let _ = write!(
             text,
-            "\n[furi.{}]\nstart_s = {:.6}\nend_s = {:.6}\n",
-            span.name, span.start.0, span.end.0
+            "\n[furi.{key}]\nstart_s = {:.6}\nend_s = {:.6}\n",
+            span.start.0, span.end.0
         );
     }
     text
+}
+
+/// The story whose teacher danced every furi three times, for the teacher's band:
+/// `NN_<furi>.take2.csv` and `.take3.csv` beside each `NN_<furi>.csv`, all by the
+/// samples' teacher with her take-to-take variation
+/// ([`crate::teacher_takes::varying_teacher`]).
+pub const BAND_STORY: &str = "haru_no_umi";
+/// Takes of each furi of [`BAND_STORY`], the first included.
+pub const BAND_TAKES: u32 = 3;
+
+/// Every take of every furi of `story`, the first takes first, each named by its
+/// file stem: all three by the one teacher, so that the first is one of her takes
+/// like the others (and not the choreography danced exactly).
+fn teacher_takes(story: &Story) -> io::Result<Vec<(Recording, TruthSpan)>> {
+    let teacher = varying_teacher("teacher");
+    (1..=BAND_TAKES)
+        .flat_map(|k| (0..story.furi.len()).map(move |i| (i, k)))
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(i, k)| {
+            let (recording, mut span) =
+                render_teacher_take(&teacher, story, i, k, SAMPLE_RATE).map_err(io_error)?;
+            if k > 1 {
+                span.name = format!("{}.take{k}", span.name);
+            }
+            Ok((recording, span))
+        })
+        .collect()
 }
 
 /// Writes the whole sample capture folder into `dir` (created if needed). Only the
@@ -120,10 +155,14 @@ pub fn write_samples(dir: &Path) -> io::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let mut teacher_truth = Vec::new();
     for story in &stories {
-        let rendered: Vec<_> = (0..story.furi.len())
-            .into_par_iter()
-            .map(|i| render_teacher(&teacher, story, i, SAMPLE_RATE).map_err(io_error))
-            .collect::<io::Result<_>>()?;
+        let rendered = if story.name == BAND_STORY {
+            teacher_takes(story)?
+        } else {
+            (0..story.furi.len())
+                .into_par_iter()
+                .map(|i| render_teacher(&teacher, story, i, SAMPLE_RATE).map_err(io_error))
+                .collect::<io::Result<_>>()?
+        };
         let mut spans = Vec::new();
         for (recording, span) in rendered {
             let file = format!("teacher/{}/{}.csv", story.name, span.name);
@@ -194,6 +233,11 @@ fn readme(stories: &[Story]) -> String {
          y up, furi's native CSV. Empty cells are occluded markers.\n\n\
          - `teacher/<story>/NN_<furi>.csv`: the teacher dancing one furi alone, standing still for\n\
            1.2 s before and 1 s after; `story.toml` gives each furi's span in its file.\n\
+         - `teacher/haru_no_umi/NN_<furi>.take2.csv`, `.take3.csv`: two more takes of each furi of\n\
+           that story, for the teacher's band (docs/band.md). The teacher never dances a furi twice\n\
+           the same way: from take to take her tempo varies within 6 %, each key's timing within\n\
+           3 %, a warp inside the furi within 2.5 % and her amplitude within 3 % (the truth of the\n\
+           band); the first take is the one matched, and one of her takes like the others.\n\
          - `sessions/<story>/<student>_take<k>.csv`: students s1, s2, s3 dancing the whole story,\n\
            twice each. `fuji_musume/s2_take3` leaves out the middle furi; `haru_no_umi/s3_take3`\n\
            dances the second furi twice.\n\
