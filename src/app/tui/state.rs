@@ -576,7 +576,10 @@ impl App {
     fn toggle_worst_first(&mut self, now: Duration) {
         self.worst_first = !self.worst_first;
         self.angle = 0;
-        let text = if self.worst_first {
+        let with_band = self.selected_furi().is_some_and(|f| f.band.is_some());
+        let text = if self.worst_first && with_band {
+            "angles: worst first (largest z against the teacher's band)"
+        } else if self.worst_first {
             "angles: worst first (largest mean |Δ|)"
         } else {
             "angles: in the report's order"

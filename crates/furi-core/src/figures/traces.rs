@@ -76,8 +76,9 @@ pub fn drawn_values(trace: &AngleTrace, furi: &FuriResult) -> (Vec<Option<f64>>,
     (student, teacher)
 }
 
-/// The angle figures of a furi, the largest mean |Δ| first (angles the report has no
-/// difference for, and near-vertical azimuths, last, in trace order).
+/// The angle figures of a furi, the largest difference first ([`difference_rank`]:
+/// mean |Δ|, or z with several teacher takes; angles the report has no difference
+/// for, and near-vertical azimuths, last, in trace order).
 pub(crate) fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure> {
     let x = aligned_seconds(furi, rate_hz);
     let span = Span::new(0.0, furi.duration_s.max(1e-3));
@@ -133,10 +134,23 @@ pub(crate) fn angle_figures(furi: &FuriResult, rate_hz: f64) -> Vec<AngleFigure>
         .collect();
     // Stable: equal differences keep the trace order.
     figures.sort_by(|a, b| {
-        let key = |f: &AngleFigure| f.mean_abs_diff_deg.filter(|m| m.is_finite() && f.ranked);
+        let key = |f: &AngleFigure| difference_rank(furi, &f.name).filter(|_| f.ranked);
         larger_first(key(a), key(b))
     });
     figures
+}
+
+/// What ranks an angle among the furi's: with several teacher takes, how many of
+/// her spreads the student is off (its `z_rms`: a 6 deg difference where the teacher
+/// agrees within 2 deg ranks above one where she spreads over 10), else its mean |Δ|.
+fn difference_rank(furi: &FuriResult, name: &str) -> Option<f64> {
+    let angle = furi.angles.iter().find(|a| a.name == name)?;
+    let value = if furi.band.is_some() {
+        angle.band.as_ref()?.z_rms
+    } else {
+        angle.mean_abs_diff_deg
+    };
+    value.is_finite().then_some(value)
 }
 
 /// Whether an angle's mean |Δ| ranks it: an azimuth only where both directions, as
@@ -147,19 +161,16 @@ pub fn ranked(name: &str, student: &[Option<f64>], teacher: &[Option<f64>]) -> b
     kind_of(name) != AngleKind::Azimuth || 2 * shown(student).min(shown(teacher)) >= student.len()
 }
 
-/// The furi's traces by index, the largest mean |Δ| first; angles the report has no
-/// difference for and near-vertical azimuths last, in trace order.
+/// The furi's traces by index, the largest difference first ([`difference_rank`]);
+/// angles the report has no difference for and near-vertical azimuths last, in trace
+/// order.
 pub fn worst_first(furi: &FuriResult) -> Vec<usize> {
     let keys: Vec<Option<f64>> = furi
         .traces
         .iter()
         .map(|trace| {
             let (student, teacher) = drawn_values(trace, furi);
-            furi.angles
-                .iter()
-                .find(|a| a.name == trace.name)
-                .map(|a| a.mean_abs_diff_deg)
-                .filter(|m| m.is_finite() && ranked(&trace.name, &student, &teacher))
+            difference_rank(furi, &trace.name).filter(|_| ranked(&trace.name, &student, &teacher))
         })
         .collect();
     let mut order: Vec<usize> = (0..furi.traces.len()).collect();
@@ -225,6 +236,53 @@ mod tests {
         let (student, teacher) = drawn_values(spine, &f);
         assert_eq!(student, [None, None, None, None]);
         assert_eq!(teacher, [Some(0.0), Some(0.0), Some(0.0), Some(0.0)]);
+    }
+
+    #[test]
+    fn with_several_teacher_takes_the_angle_furthest_outside_her_band_comes_first() {
+        let traces = serde_json::json!([
+            {"name": "r_elbow", "student": [90.0, 91.0], "teacher": [80.0, 81.0]},
+            {"name": "l_elbow", "student": [90.0, 91.0], "teacher": [85.0, 86.0]},
+        ]);
+        let with_z = |name: &str, d: f64, z: f64| {
+            let mut a = diff(name, d);
+            a["teacher_sd_deg"] = (d / z).into();
+            a["z"] = z.into();
+            a["z_rms"] = z.into();
+            a
+        };
+        let mut f = furi(
+            traces,
+            serde_json::json!([with_z("r_elbow", 10.0, 1.0), with_z("l_elbow", 5.0, 3.0)]),
+            2,
+        );
+        let names = |f: &FuriResult| -> Vec<String> {
+            worst_first(f)
+                .into_iter()
+                .map(|i| f.traces[i].name.clone())
+                .collect()
+        };
+        // One take: by mean |Δ|.
+        assert_eq!(names(&f), ["r_elbow", "l_elbow"]);
+        f.band = Some(crate::report::FuriBand {
+            teacher_takes: 3,
+            teacher_durations_s: vec![1.0; 3],
+            teacher_duration_mean_s: 1.0,
+            teacher_duration_sd_s: 0.05,
+            duration_z: 0.0,
+            within_teacher_range: true,
+            chains_z: Vec::new(),
+            teacher_tempo_sd_pct: Vec::new(),
+            tempo_z: Vec::new(),
+            trace_band: Vec::new(),
+        });
+        // 5 deg where the teacher agrees within 1.7 ranks above 10 where she spreads 10.
+        assert_eq!(names(&f), ["l_elbow", "r_elbow"]);
+        let figures: Vec<String> = angle_figures(&f, 60.0)
+            .into_iter()
+            .map(|a| a.name)
+            .collect();
+        assert_eq!(figures, ["l_elbow", "r_elbow"]);
     }
 
     #[test]

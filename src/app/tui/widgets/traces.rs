@@ -55,7 +55,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, focused: bool) {
         .cursor_time()
         .map(|t| format!(" · t {t:.2}s"))
         .unwrap_or_default();
-    let order = if app.worst_first { " · by |Δ|" } else { "" };
+    let order = match (app.worst_first, furi.band.is_some()) {
+        (true, true) => " · by z",
+        (true, false) => " · by |Δ|",
+        (false, _) => "",
+    };
     // The furi, then what fits beside the pane's name: the cursor's time, the angle
     // shown, the order, the keys.
     let room = (area.width as usize).saturating_sub(" Angles ".len() + 4);
