@@ -554,6 +554,16 @@ fn present_result(
         &session.gaps,
         (start, end),
     );
+    // The teacher's samples by the same angle definitions, so that indices agree.
+    let teacher_samples = crate::compare::quality::FuriSamples::new(
+        &session.angles.defs,
+        &reference.prepared.role_labels,
+        &reference.prepared.gaps,
+        (
+            reference.span.start.0,
+            reference.span.end.0.saturating_sub(1),
+        ),
+    );
     let band_result = reference.band.as_ref().map(|teacher_band| {
         teacher_band.furi_band(
             &session.angles,
@@ -573,6 +583,7 @@ fn present_result(
             teacher_angles,
             &path,
             &samples,
+            &teacher_samples,
         )
         .map_or(unweighted, |r| {
             against_teacher::score_of(r, duration_s, teacher_duration_s)

@@ -418,7 +418,7 @@ impl AngleSeries {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn close(a: f32, b: f32) -> bool {
@@ -427,7 +427,7 @@ mod tests {
 
     /// A hand-built posture: standing, facing +z (left = +x), right arm bent 90 degrees
     /// forward at the elbow, left arm straight down, knees straight.
-    fn hand_built() -> [BodyPos; Role::COUNT] {
+    pub(crate) fn hand_built() -> [BodyPos; Role::COUNT] {
         let mut p = [BodyPos::MISSING; Role::COUNT];
         let mut put = |r: Role, x: f32, y: f32, z: f32| p[r.index()] = BodyPos(Vec3::new(x, y, z));
         put(WaistBack, 0.0, 0.0, -100.0);

@@ -9,7 +9,10 @@
 //! if one was filled from its cluster, else measured. In the score each sample
 //! weighs [`WEIGHT_MEASURED`], [`WEIGHT_RIGID`] or [`WEIGHT_SPLINE`] (a missing one
 //! is not compared): a rigid fill is exact while the cluster stays rigid, a spline
-//! only guesses the path between the samples around the gap.
+//! only guesses the path between the samples around the gap. A difference weighs as
+//! the worse of the student's sample and the teacher's it is aligned with: a gap in
+//! the teacher's file makes the comparison there as uncertain as one in the
+//! student's.
 
 use crate::body::angles::{AngleDef, AngleKind, AngleSeries};
 use crate::compare::against_teacher::FramePath;
@@ -136,7 +139,8 @@ fn marker_samples(note: Option<&GapNote>, first: usize, frames: usize) -> Vec<Sa
 }
 
 /// The RMS (degrees) over the joint angles and twists along the path with every
-/// sample weighted by what it is made of: per angle `sqrt(sum w d^2 / sum w)`, then
+/// sample weighted by what it and the teacher's sample it is aligned with are made
+/// of (the worse of the two): per angle `sqrt(sum w d^2 / sum w)`, then
 /// the RMS over the angles as [`crate::compare::against_teacher::joint_rms`]. None when
 /// no sample along the path was filled: then that RMS is the score's, to the bit.
 pub fn weighted_joint_rms(
@@ -144,6 +148,7 @@ pub fn weighted_joint_rms(
     teacher: &AngleSeries,
     path: &FramePath,
     samples: &FuriSamples,
+    teacher_samples: &FuriSamples,
 ) -> Option<f64> {
     let mut per_angle = Vec::new();
     let mut any_filled = false;
@@ -156,7 +161,8 @@ pub fn weighted_joint_rms(
             let (Some(x), Some(y)) = (student.get(s, a), teacher.get(t, a)) else {
                 continue;
             };
-            let w = samples.at(a, s).weight();
+            // A difference is as good as the worse of its two samples.
+            let w = samples.at(a, s).max(teacher_samples.at(a, t)).weight();
             any_filled |= w < WEIGHT_MEASURED;
             let d = f64::from(def.kind.difference(x, y));
             sum += w * d * d;
@@ -211,6 +217,72 @@ mod tests {
                 .iter()
                 .all(|&k| k == Sample::Measured)
         );
+    }
+
+    #[test]
+    fn a_gap_in_the_teachers_file_weighs_as_one_in_the_students() {
+        use crate::body::angles::tests::hand_built;
+        use crate::body::body_frame::BodyPos;
+        use crate::read::marker_set::Role;
+        // The student's right elbow bent 90 degrees throughout; the teacher's straight
+        // for the first 10 frames, then bent: 90 degrees apart, then none.
+        let bent = hand_built();
+        let mut straight = bent;
+        straight[Role::RHand.index()] = BodyPos(glam::Vec3::new(-180.0, -130.0, 0.0));
+        let student = AngleSeries::compute(&[bent; 20]);
+        let teacher_frames: Vec<_> = (0..20)
+            .map(|i| if i < 10 { straight } else { bent })
+            .collect();
+        let teacher = AngleSeries::compute(&teacher_frames);
+        let path: Vec<(usize, usize)> = (0..20).map(|i| (i, i)).collect();
+        let defs = crate::body::angles::all();
+        let mut labels = vec![Vec::new(); Role::COUNT];
+        labels[Role::RHand.index()] = vec!["hand".to_string()];
+        let filled = [note("hand", vec![[0, 10]], vec![], vec![])];
+        let none = FuriSamples::new(&defs, &labels, &[], (0, 19));
+        let gappy = FuriSamples::new(&defs, &labels, &filled, (0, 19));
+        assert_eq!(
+            weighted_joint_rms(&student, &teacher, &path, &none, &none),
+            None
+        );
+        let by_teacher = weighted_joint_rms(&student, &teacher, &path, &none, &gappy).unwrap();
+        let by_student = weighted_joint_rms(&student, &teacher, &path, &gappy, &none).unwrap();
+        let both = weighted_joint_rms(&student, &teacher, &path, &gappy, &gappy).unwrap();
+        assert_eq!(by_teacher, by_student);
+        assert_eq!(by_teacher, both, "the worse of the two, not their product");
+        // Every angle made with the hand weighs 0.4 over the filled half.
+        let mut mean_squares = Vec::new();
+        for (a, def) in defs.iter().enumerate() {
+            if def.kind != AngleKind::Between {
+                continue;
+            }
+            let with_hand = def.roles().contains(&Role::RHand);
+            let (mut sum, mut weight) = (0.0, 0.0);
+            for i in 0..20 {
+                let (Some(x), Some(y)) = (student.get(i, a), teacher.get(i, a)) else {
+                    continue;
+                };
+                let w = if with_hand && i < 10 { 0.4 } else { 1.0 };
+                let d = f64::from(def.kind.difference(x, y));
+                sum += w * d * d;
+                weight += w;
+            }
+            if weight > 0.0 {
+                mean_squares.push(sum / weight);
+            }
+        }
+        let expected = (mean_squares.iter().sum::<f64>() / mean_squares.len() as f64).sqrt();
+        assert!(
+            (by_teacher - expected).abs() < 1e-9,
+            "{by_teacher} {expected}"
+        );
+        let unweighted = {
+            let elbow = defs.iter().position(|d| d.name == "r_elbow").unwrap();
+            let d = f64::from(student.get(0, elbow).unwrap() - teacher.get(0, elbow).unwrap());
+            assert!((d.abs() - 90.0).abs() < 0.01, "{d}");
+            d
+        };
+        assert!(by_teacher < unweighted.abs());
     }
 
     #[test]
