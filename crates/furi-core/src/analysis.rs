@@ -155,11 +155,20 @@ pub fn analyze_prepared(
         }
         found.extend(instances.into_iter().map(|p| (m, p)));
     }
-    let (shown, evidence): (Vec<FuriResult>, Vec<confidence::Evidence>) = found
+    let mut spans: Vec<FoundSpan> = found
         .par_iter()
         .map(|&(m, coarse)| {
             let sf = &session_sets[m.session_features];
-            found_result(session, m, sf, coarse, factor, options)
+            found_span(session, m, sf, coarse, factor, options)
+        })
+        .collect();
+    resolve_overlaps(&mut spans, session.body.rate);
+    let (shown, evidence): (Vec<FuriResult>, Vec<confidence::Evidence>) = found
+        .par_iter()
+        .zip(&spans)
+        .map(|(&(m, _), span)| {
+            let sf = &session_sets[m.session_features];
+            found_result(session, m, sf, span, options)
         })
         .unzip();
     let judgements = confidence::of_story(&rule, &evidence);
@@ -338,17 +347,27 @@ fn teacher_features(
     )
 }
 
-/// One placed instance of a furi: its boundaries placed at the full rate, then its
-/// comparison with the teacher, and the evidence its confidence is made of (on the
-/// span reported, see [`confidence`]).
-fn found_result(
+/// A found furi's span at the full rate: its boundaries, how each was placed, the
+/// first pass's span (full-rate frames) and its mean tempo (session frames per
+/// teacher frame).
+#[derive(Clone, Debug)]
+struct FoundSpan {
+    start: f64,
+    end: f64,
+    placings: [Option<edges::Placing>; 2],
+    first_pass: placement::Placed,
+    tempo: f64,
+}
+
+/// Places both boundaries of one first-pass instance at the full rate.
+fn found_span(
     session: &PreparedRecording,
     m: &Matched,
     sf: &SessionFeatures,
     coarse: &placement::Placed,
     factor: usize,
     options: &Options,
-) -> (FuriResult, confidence::Evidence) {
+) -> FoundSpan {
     let n = session.body.frame_count();
     let tempo = (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
     // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
@@ -371,6 +390,74 @@ fn found_result(
             (s as f64, e as f64, [None; 2])
         }
     };
+    FoundSpan {
+        start,
+        end,
+        placings,
+        first_pass: *p,
+        tempo,
+    }
+}
+
+/// How far two found furi may overlap before one of their boundaries is moved: the
+/// boundaries of contiguous furi, placed apart, cross by a few frames as often as
+/// not. Chosen on the large dev split: at 0.025 and 0.05 s more synthetic boundaries
+/// ended more than 0.05 s off (128, 126 against 124); at 0.1 s none did, and the real
+/// cuts' boundaries more than 0.25 s off went from 9 to 5 of 140.
+const OVERLAP_SLACK_S: f64 = 0.1;
+
+/// Found furi whose spans overlap by more than [`OVERLAP_SLACK_S`] (the placement's
+/// first-pass spans never overlap) have at least one boundary wrong: the less certain
+/// of the two that cross is moved onto the other (contiguous furi meet there),
+/// placed by its neighbour.
+fn resolve_overlaps(spans: &mut [FoundSpan], rate: Hz) {
+    let slack = OVERLAP_SLACK_S * rate.0;
+    let mut order: Vec<usize> = (0..spans.len()).collect();
+    order.sort_by(|&a, &b| spans[a].start.total_cmp(&spans[b].start));
+    let certainty = |p: Option<edges::Placing>| {
+        p.and_then(edges::Placing::fit)
+            .map_or(0.0, |fit| confidence::boundary_certainty(&fit))
+    };
+    for pair in order.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if spans[b].start >= spans[a].end - slack {
+            continue;
+        }
+        let (end_a, start_b) = (spans[a].placings[1], spans[b].placings[0]);
+        let neighbour = |p: Option<edges::Placing>| {
+            p.and_then(edges::Placing::fit)
+                .map(edges::Placing::Neighbour)
+        };
+        if certainty(end_a) >= certainty(start_b) {
+            if spans[a].end < spans[b].end {
+                spans[b].start = spans[a].end;
+                spans[b].placings[0] = neighbour(end_a);
+            }
+        } else if spans[b].start > spans[a].start {
+            spans[a].end = spans[b].start;
+            spans[a].placings[1] = neighbour(start_b);
+        }
+    }
+}
+
+/// One placed instance of a furi: its boundaries placed at the full rate, then its
+/// comparison with the teacher, and the evidence its confidence is made of (on the
+/// span reported, see [`confidence`]).
+fn found_result(
+    session: &PreparedRecording,
+    m: &Matched,
+    sf: &SessionFeatures,
+    span: &FoundSpan,
+    options: &Options,
+) -> (FuriResult, confidence::Evidence) {
+    let FoundSpan {
+        start,
+        end,
+        placings,
+        tempo,
+        ..
+    } = *span;
+    let p = &span.first_pass;
     let mut result = present_result(session, m, &sf.features, (start, end), p, options);
     let name = |placing: Option<edges::Placing>| placing.map_or("anchored", edges::Placing::name);
     result.start_placed_by = name(placings[0]).to_string();
@@ -738,5 +825,70 @@ fn build_report(
         },
         warnings: session.warnings.clone(),
         furi,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matching::boundary::BoundaryFit;
+
+    fn fit(cost: f32, rival_cost: f32) -> Option<edges::Placing> {
+        Some(edges::Placing::Profile(BoundaryFit {
+            frame: 0.0,
+            cost,
+            tempo: 1.0,
+            rival_cost,
+            unseen_share: 0.0,
+        }))
+    }
+
+    fn span(start: f64, end: f64, placings: [Option<edges::Placing>; 2]) -> FoundSpan {
+        FoundSpan {
+            start,
+            end,
+            placings,
+            first_pass: placement::Placed {
+                item: 0,
+                start: start as usize,
+                end: end as usize,
+                cost: 0.0,
+                score: 0.0,
+            },
+            tempo: 1.0,
+        }
+    }
+
+    #[test]
+    fn of_two_crossing_boundaries_the_less_certain_moves_onto_the_other() {
+        let rate = Hz(100.0);
+        let (sure, unsure) = (fit(0.01, 0.5), fit(0.3, 0.31));
+        // The second furi's start, unsure, 0.8 s before the first's end, sure.
+        let mut spans = vec![
+            span(1500.0, 2500.0, [sure, unsure]),
+            span(100.0, 1000.0, [sure, sure]),
+        ];
+        spans.push(span(920.0, 1400.0, [unsure, sure]));
+        resolve_overlaps(&mut spans, rate);
+        assert_eq!(spans[2].start, 1000.0);
+        assert!(matches!(
+            spans[2].placings[0],
+            Some(edges::Placing::Neighbour(_))
+        ));
+        assert_eq!(spans[1].end, 1000.0, "the sure one stays");
+        // The other way round: the end is the one that yields.
+        let mut spans = vec![
+            span(100.0, 1000.0, [sure, unsure]),
+            span(920.0, 1400.0, [sure, sure]),
+        ];
+        resolve_overlaps(&mut spans, rate);
+        assert_eq!((spans[0].end, spans[1].start), (920.0, 920.0));
+        // Within a tenth of a second they are left as placed.
+        let mut spans = vec![
+            span(100.0, 1000.0, [sure, unsure]),
+            span(991.0, 1400.0, [sure, sure]),
+        ];
+        resolve_overlaps(&mut spans, rate);
+        assert_eq!((spans[0].end, spans[1].start), (1000.0, 991.0));
     }
 }

@@ -130,7 +130,8 @@ pub struct FuriResult {
     /// furi's first or last pose), "movement" (by the teacher's movement profile),
     /// "filled" (the student was not seen there: by the movement profile over the
     /// samples filled over the gap), "first pass" (nothing fitted: where the first
-    /// pass put it),
+    /// pass put it), "neighbour" (it crossed the neighbouring furi's boundary, which
+    /// was more certain, and was moved onto it),
     /// "anchored" (the paper's criterion); empty for an absent furi.
     #[serde(default)]
     pub start_placed_by: String,

@@ -155,6 +155,9 @@ pub enum Placing {
     Filled(BoundaryFit),
     /// Where the first pass put it: nothing fitted.
     FirstPass,
+    /// Onto the neighbouring furi's boundary, more certain, that this one crossed
+    /// (`fit` is the neighbour's).
+    Neighbour(BoundaryFit),
 }
 
 impl Placing {
@@ -165,15 +168,17 @@ impl Placing {
             Placing::Profile(_) => "movement",
             Placing::Filled(_) => "filled",
             Placing::FirstPass => "first pass",
+            Placing::Neighbour(_) => "neighbour",
         }
     }
 
     /// The movement profile's fit near the boundary, if one was made.
     pub fn fit(self) -> Option<BoundaryFit> {
         match self {
-            Placing::Pass { profile: fit } | Placing::Profile(fit) | Placing::Filled(fit) => {
-                Some(fit)
-            }
+            Placing::Pass { profile: fit }
+            | Placing::Profile(fit)
+            | Placing::Filled(fit)
+            | Placing::Neighbour(fit) => Some(fit),
             Placing::FirstPass => None,
         }
     }
