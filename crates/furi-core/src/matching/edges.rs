@@ -192,6 +192,37 @@ pub struct Placed {
     pub placing: Placing,
 }
 
+/// Where the student was not seen near the boundary, the movement profile over the
+/// samples filled over the gap, a better guess than the first pass's coarse frame;
+/// else the first pass's. A fit at the window's edge says only that the best place
+/// lies beyond it: over filled samples that is no place at all.
+fn placed_over_filled(
+    speeds: Profile<'_>,
+    template: Profile<'_>,
+    edge: Edge,
+    search: Search,
+) -> Placed {
+    let speeds = Profile {
+        filled: &[],
+        ..speeds
+    };
+    let template = Profile {
+        filled: &[],
+        ..template
+    };
+    let inside = |fit: &BoundaryFit| (fit.frame - search.guess).abs() < search.window as f64 - 1.0;
+    match boundary::place(&speeds, &template, edge, search).filter(inside) {
+        Some(fit) => Placed {
+            frame: fit.frame,
+            placing: Placing::Filled(fit),
+        },
+        None => Placed {
+            frame: search.guess,
+            placing: Placing::FirstPass,
+        },
+    }
+}
+
 /// Places one boundary near the first pass's `guess` (frames); `tempo` is the furi's
 /// mean (session frames per teacher frame), `window` how far it may move.
 fn place_edge(
@@ -221,41 +252,9 @@ fn place_edge(
         window,
         rival_frames: boundary::RIVAL_S * rate.0 * tempo,
     };
-    let fit = boundary::place(&speeds, &template, edge, search);
-    // Where the student was not seen, the samples filled over the gap are still a
-    // better guess than the first pass's coarse frame.
-    let (fit, filled) = match fit {
-        Some(fit) => (fit, false),
-        None => {
-            let speeds = Profile {
-                filled: &[],
-                ..speeds
-            };
-            let template = Profile {
-                filled: &[],
-                ..template
-            };
-            // A fit at the window's edge says only that the best place lies beyond
-            // it: over filled samples that is no place at all.
-            match boundary::place(&speeds, &template, edge, search)
-                .filter(|fit| (fit.frame - guess as f64).abs() < window as f64 - 1.0)
-            {
-                Some(fit) => (fit, true),
-                None => {
-                    return Placed {
-                        frame: guess as f64,
-                        placing: Placing::FirstPass,
-                    };
-                }
-            }
-        }
+    let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
+        return placed_over_filled(speeds, template, edge, search);
     };
-    if filled {
-        return Placed {
-            frame: fit.frame,
-            placing: Placing::Filled(fit),
-        };
-    }
     let target: Vec<f32> = of_edge
         .pose
         .iter()
