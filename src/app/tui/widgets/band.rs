@@ -3,7 +3,7 @@
 //! points lie outside it (more than [`OUTSIDE_Z`] spreads from the takes' mean), and
 //! the angle's `z_rms` for its label.
 
-use crate::report::{AngleTrace, FuriResult};
+use crate::report::{AngleTrace, FuriResult, TraceBand};
 
 /// A student point this many spreads from the teacher's mean is outside her band
 /// (about 5 % of the teacher's own takes are).
@@ -14,9 +14,7 @@ pub const OUTSIDE_Z: f64 = 2.0;
 /// (a new dance differs from the mean of n takes by sd sqrt(1 + 1/n)); None without
 /// a band (one take).
 pub fn half_widths(furi: &FuriResult, trace: &AngleTrace) -> Option<Vec<Option<f64>>> {
-    let band = furi.band.as_ref()?;
-    let takes = band.teacher_takes as f64;
-    let tb = band.trace_band.iter().find(|b| b.name == trace.name)?;
+    let (tb, takes) = trace_band(furi, trace)?;
     Some(
         tb.teacher_sd
             .iter()
@@ -29,12 +27,7 @@ pub fn half_widths(furi: &FuriResult, trace: &AngleTrace) -> Option<Vec<Option<f
 /// (one take) or where either is missing.
 pub fn outside(furi: &FuriResult, trace: &AngleTrace) -> Option<Vec<Option<bool>>> {
     let widths = half_widths(furi, trace)?;
-    let tb = furi
-        .band
-        .as_ref()?
-        .trace_band
-        .iter()
-        .find(|b| b.name == trace.name)?;
+    let (tb, _) = trace_band(furi, trace)?;
     let azimuth = trace.name.ends_with("_azim");
     Some(
         trace
@@ -52,6 +45,13 @@ pub fn outside(furi: &FuriResult, trace: &AngleTrace) -> Option<Vec<Option<bool>
             })
             .collect(),
     )
+}
+
+/// The teacher's mean and spread along this trace, and her number of takes.
+fn trace_band<'a>(furi: &'a FuriResult, trace: &AngleTrace) -> Option<(&'a TraceBand, f64)> {
+    let band = furi.band.as_ref()?;
+    let tb = band.trace_band.iter().find(|b| b.name == trace.name)?;
+    Some((tb, band.teacher_takes as f64))
 }
 
 /// The median of the band's half-widths, for the angle's label.
