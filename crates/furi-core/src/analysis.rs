@@ -840,6 +840,7 @@ mod tests {
             tempo: 1.0,
             rival_cost,
             unseen_share: 0.0,
+            moved: Seconds(0.0),
         }))
     }
 

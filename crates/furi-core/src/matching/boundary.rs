@@ -25,6 +25,7 @@
 //! whose surroundings were not seen stays where the first pass put it.
 
 use super::kernel::Series;
+use crate::units::{Hz, Seconds};
 
 /// Which end of the furi is placed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,6 +75,9 @@ pub struct BoundaryFit {
     /// The share of the places tried in the window that could not be judged because
     /// too little of the student was seen there: the boundary may be hidden there.
     pub unseen_share: f64,
+    /// How far the fit moved the boundary from the first pass's: where the two
+    /// disagree by much, one of them is wrong.
+    pub moved: Seconds,
 }
 
 /// How far (seconds, at the furi's tempo) another place must lie to be a rival.
@@ -90,6 +94,8 @@ pub struct Search {
     pub window: usize,
     /// How far another place must lie to be a rival, frames.
     pub rival_frames: f64,
+    /// The session's.
+    pub rate: Hz,
 }
 
 /// Tempos tried around the furi's mean: within a factor of this either way,
@@ -196,6 +202,91 @@ fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32)
 /// An offset (frames), the tempo fitted there, and the fit's cost.
 type Fitted = (i64, f64, f32);
 
+/// The tempos tried at every offset: the furi's own, and steps of a factor up to
+/// [`TEMPO_SPREAD`] either way.
+fn tempos_around(tempo: f64) -> impl Iterator<Item = f64> {
+    let step = TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS));
+    (-TEMPO_STEPS..=TEMPO_STEPS).map(move |k| tempo * step.powi(k))
+}
+
+/// The best of [`tempos_around`] the furi's at one offset; None where no tempo's
+/// template was seen enough there.
+fn best_tempo_among(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    search: Search,
+    offset: i64,
+) -> Option<Fitted> {
+    tempos_around(search.tempo)
+        .filter_map(|t| template_cost(student, template, edge, offset as f64, t).map(|c| (offset, t, c)))
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+}
+
+/// The window's offsets tried first, every `stride` from `first`, with their fits.
+struct Coarse {
+    grid: Vec<(i64, Option<Fitted>)>,
+    stride: i64,
+    first: i64,
+}
+
+/// Every `stride` offsets across the window (the speeds are smooth over a tenth
+/// of the template), each at its best tempo.
+fn coarse_grid(student: &Profile<'_>, template: &Profile<'_>, edge: Edge, search: Search) -> Coarse {
+    let centre = search.guess.round() as i64;
+    let window = search.window as i64;
+    let stride = ((template.series.frames() as f64 * search.tempo / COARSE_STEPS_PER_TEMPLATE)
+        .floor() as i64)
+        .max(1);
+    let first = (centre - window).max(0);
+    let grid = (first..=centre + window)
+        .step_by(stride as usize)
+        .map(|x| (x, best_tempo_among(student, template, edge, search, x)))
+        .collect();
+    Coarse {
+        grid,
+        stride,
+        first,
+    }
+}
+
+/// The share of the grid's offsets, inside the session, where too little of the
+/// student was seen to judge the template.
+fn share_unseen(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    tempo: f64,
+    grid: &[(i64, Option<Fitted>)],
+) -> f64 {
+    let inside_session = |x: i64| {
+        let far = x as f64 + edge.inwards() * (template.series.frames() - 1) as f64 * tempo;
+        let last = (student.series.frames() - 1) as f64;
+        (0.0..=last).contains(&(x as f64)) && (0.0..=last).contains(&far)
+    };
+    let unseen = grid
+        .iter()
+        .filter(|(x, fit)| fit.is_none() && inside_session(*x))
+        .count();
+    unseen as f64 / grid.len().max(1) as f64
+}
+
+/// The share of the window where the student was not seen enough to judge the
+/// template at the furi's tempos (as in [`place`]): for a boundary placed over
+/// samples filled there, the share of the window where it may lie unseen.
+pub fn unseen_share(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    search: Search,
+) -> f64 {
+    if template.series.frames() < 2 || student.series.frames() < 2 || search.tempo <= 0.0 {
+        return 1.0;
+    }
+    let grid = coarse_grid(student, template, edge, search).grid;
+    share_unseen(student, template, edge, search.tempo, &grid)
+}
+
 /// Places one boundary by the movement profile: the offset (within the window) and
 /// tempo whose template fits best. `template` is the teacher's profile from its
 /// boundary inwards (forwards from a start, backwards from an end), at the session's
@@ -215,36 +306,14 @@ pub fn place(
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
     let step = TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS));
-    let tempos: Vec<f64> = (-TEMPO_STEPS..=TEMPO_STEPS)
-        .map(|k| search.tempo * step.powi(k))
-        .collect();
     let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
-    let best_tempo_at = |offset: i64| -> Option<Fitted> {
-        tempos
-            .iter()
-            .filter_map(|&t| cost(offset, t).map(|c| (offset, t, c)))
-            .min_by(|a, b| a.2.total_cmp(&b.2))
-    };
-    // Every `stride` offsets first (the speeds are smooth over a tenth of the
-    // template), then every offset around the best few of those.
-    let stride = ((template.series.frames() as f64 * search.tempo / COARSE_STEPS_PER_TEMPLATE)
-        .floor() as i64)
-        .max(1);
-    let first = (centre - window).max(0);
-    let grid: Vec<(i64, Option<Fitted>)> = (first..=centre + window)
-        .step_by(stride as usize)
-        .map(|x| (x, best_tempo_at(x)))
-        .collect();
-    let inside_session = |x: i64| {
-        let far = x as f64 + edge.inwards() * (template.series.frames() - 1) as f64 * search.tempo;
-        let last = (student.series.frames() - 1) as f64;
-        (0.0..=last).contains(&(x as f64)) && (0.0..=last).contains(&far)
-    };
-    let unseen = grid
-        .iter()
-        .filter(|(x, fit)| fit.is_none() && inside_session(*x))
-        .count();
-    let unseen_share = unseen as f64 / grid.len().max(1) as f64;
+    let best_tempo_at = |offset: i64| best_tempo_among(student, template, edge, search, offset);
+    let Coarse {
+        grid,
+        stride,
+        first,
+    } = coarse_grid(student, template, edge, search);
+    let unseen_share = share_unseen(student, template, edge, search.tempo, &grid);
     let mut coarse: Vec<Fitted> = grid.into_iter().filter_map(|(_, fit)| fit).collect();
     coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
     // Basins next to one another share offsets: each is fitted once (a repeat could
@@ -278,12 +347,14 @@ pub fn place(
         .filter(|c| ((c.0 - offset) as f64).abs() > rival_beyond)
         .map(|c| c.2)
         .fold(f32::INFINITY, f32::min);
+    let frame = offset as f64 + shift;
     Some(BoundaryFit {
-        frame: offset as f64 + shift,
+        frame,
         cost: fit,
         tempo,
         rival_cost,
         unseen_share,
+        moved: Seconds((frame - search.guess).abs() / search.rate.0),
     })
 }
 
@@ -339,6 +410,7 @@ mod tests {
                 tempo: 1.25,
                 window: 30,
                 rival_frames: 10.0,
+                rate: Hz(100.0),
             },
         )
         .unwrap();
@@ -363,6 +435,7 @@ mod tests {
                 tempo: 1.0,
                 window: 25,
                 rival_frames: 10.0,
+                rate: Hz(100.0),
             },
         )
         .unwrap();
@@ -382,6 +455,7 @@ mod tests {
             tempo: 1.0,
             window: 40,
             rival_frames: 10.0,
+                rate: Hz(100.0),
         };
         let fit = place(
             &Profile {
@@ -407,6 +481,7 @@ mod tests {
             tempo: 1.0,
             window: 3,
             rival_frames: 10.0,
+                rate: Hz(100.0),
         };
         assert!(place_in(&student, &teacher[..40], Edge::Start, search).is_none());
     }

@@ -54,15 +54,19 @@ pub struct Evidence {
     pub boundary_certainty: f64,
 }
 
-/// The movement profile's rival place and its fit, as odds that the boundary is
-/// within a quarter second: ln odds = 3.3 + 0.7 ln(margin) - 1.27 fit cost, where
-/// the margin is how much worse the best place more than [`super::boundary::RIVAL_S`]
-/// away fits, over the fit's own cost. Fitted by logistic regression on a dev split
-/// of 20 synthetic stories and 20 real-motion cases (`furi make-corpus --split dev
-/// --stories 20 --real-cases 10`, 946 boundaries); never on the test split.
-const CERTAINTY_INTERCEPT: f64 = 3.3;
-const CERTAINTY_PER_LN_MARGIN: f64 = 0.7;
-const CERTAINTY_PER_FIT_COST: f64 = -1.27;
+/// The movement profile's rival place, its fit and its move, as odds that the
+/// boundary is within a quarter second: ln odds = 5.8 + 0.65 ln(margin) - 3.0 fit
+/// cost - 8.9 moved, where the margin is how much worse the best place more than
+/// [`super::boundary::RIVAL_S`] away fits, over the fit's own cost, and `moved` is
+/// how far (seconds) the fit moved the boundary from where the first pass put it
+/// (two estimates of one moment that disagree). Fitted by logistic regression on a
+/// dev split of 20 synthetic stories and 20 real-motion cases (`furi make-corpus
+/// --split dev --stories 20 --real-cases 10`, 1,108 boundaries); never on the test
+/// split.
+const CERTAINTY_INTERCEPT: f64 = 5.8;
+const CERTAINTY_PER_LN_MARGIN: f64 = 0.65;
+const CERTAINTY_PER_FIT_COST: f64 = -3.0;
+const CERTAINTY_PER_SECOND_MOVED: f64 = -8.9;
 /// Margins are taken between these bounds (a unique place fits a thousand times
 /// better than anywhere else; the cost of a perfect fit is no smaller than this).
 const MARGIN_RANGE: (f64, f64) = (1e-3, 1e3);
@@ -81,7 +85,8 @@ pub fn boundary_certainty(fit: &BoundaryFit) -> f64 {
     };
     let ln_odds = CERTAINTY_INTERCEPT
         + CERTAINTY_PER_LN_MARGIN * margin.clamp(MARGIN_RANGE.0, MARGIN_RANGE.1).ln()
-        + CERTAINTY_PER_FIT_COST * cost;
+        + CERTAINTY_PER_FIT_COST * cost
+        + CERTAINTY_PER_SECOND_MOVED * fit.moved.0;
     (1.0 - fit.unseen_share) / (1.0 + (-ln_odds).exp())
 }
 
@@ -163,6 +168,7 @@ fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::units::Seconds;
 
     fn confidences(rule: &PresenceRule, found: &[Evidence]) -> Vec<f64> {
         of_story(rule, found).iter().map(|j| j.confidence).collect()
@@ -267,6 +273,7 @@ mod tests {
             tempo: 1.0,
             rival_cost,
             unseen_share,
+            moved: Seconds(0.0),
         }
     }
 
@@ -277,14 +284,30 @@ mod tests {
         let near_rival = boundary_certainty(&fit(0.01, 0.011, 0.0));
         let alone = boundary_certainty(&fit(0.01, f32::INFINITY, 0.0));
         assert!(unique > 0.99 && alone >= unique, "{unique} {alone}");
+        // A tie costs about three parts in a hundred at this fit: the dev split
+        // rarely saw a rival this close at a boundary the fit did not move.
         assert!(
-            rivalled < 0.6 && near_rival < 0.9,
+            rivalled < near_rival && near_rival < unique && rivalled < 0.95,
             "{rivalled} {near_rival}"
         );
         // The margin is relative: the same difference over a poor fit says less.
         assert!(
             boundary_certainty(&fit(0.3, 0.35, 0.0)) < boundary_certainty(&fit(0.01, 0.06, 0.0))
         );
+    }
+
+    #[test]
+    fn a_boundary_the_fit_moved_far_from_the_first_pass_is_uncertain() {
+        let moved = |s: f64| {
+            boundary_certainty(&BoundaryFit {
+                moved: Seconds(s),
+                ..fit(0.05, 0.5, 0.0)
+            })
+        };
+        assert!(moved(0.0) > 0.99, "{}", moved(0.0));
+        assert!(moved(0.3) < moved(0.1) && moved(0.1) < moved(0.0));
+        // A second from the first pass, a good fit is more likely wrong than right.
+        assert!(moved(1.0) < 0.5, "{}", moved(1.0));
     }
 
     #[test]

@@ -202,19 +202,19 @@ fn placed_over_filled(
     edge: Edge,
     search: Search,
 ) -> Placed {
-    let speeds = Profile {
-        filled: &[],
-        ..speeds
-    };
-    let template = Profile {
-        filled: &[],
-        ..template
-    };
+    fn over_filled<'a>(p: Profile<'a>) -> Profile<'a> {
+        Profile { filled: &[], ..p }
+    }
     let inside = |fit: &BoundaryFit| (fit.frame - search.guess).abs() < search.window as f64 - 1.0;
-    match boundary::place(&speeds, &template, edge, search).filter(inside) {
+    let fit = boundary::place(&over_filled(speeds), &over_filled(template), edge, search);
+    match fit.filter(inside) {
+        // The fit saw the filled samples as if seen: its certainty must not.
         Some(fit) => Placed {
             frame: fit.frame,
-            placing: Placing::Filled(fit),
+            placing: Placing::Filled(BoundaryFit {
+                unseen_share: boundary::unseen_share(&speeds, &template, edge, search),
+                ..fit
+            }),
         },
         None => Placed {
             frame: search.guess,
@@ -251,6 +251,7 @@ fn place_edge(
         tempo,
         window,
         rival_frames: boundary::RIVAL_S * rate.0 * tempo,
+        rate,
     };
     let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
         return placed_over_filled(speeds, template, edge, search);
