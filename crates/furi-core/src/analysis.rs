@@ -163,12 +163,18 @@ pub fn analyze_prepared(
         })
         .collect();
     resolve_overlaps(&mut spans, session.body.rate);
+    // `found` holds each furi's instances in time order: any after the first is a
+    // repeat.
+    let repeats: Vec<bool> = (0..found.len())
+        .map(|k| (0..k).any(|j| std::ptr::eq(found[j].0, found[k].0)))
+        .collect();
     let (shown, evidence): (Vec<FuriResult>, Vec<confidence::Evidence>) = found
         .par_iter()
         .zip(&spans)
-        .map(|(&(m, _), span)| {
+        .zip(&repeats)
+        .map(|((&(m, _), span), &repeat)| {
             let sf = &session_sets[m.session_features];
-            found_result(session, m, sf, span, options)
+            found_result(session, m, sf, span, repeat, options)
         })
         .unzip();
     let judgements = confidence::of_story(&rule, &evidence);
@@ -448,6 +454,7 @@ fn found_result(
     m: &Matched,
     sf: &SessionFeatures,
     span: &FoundSpan,
+    repeat: bool,
     options: &Options,
 ) -> (FuriResult, confidence::Evidence) {
     let FoundSpan {
@@ -494,6 +501,7 @@ fn found_result(
                 _ => false,
             })
             .count() as u8,
+        repeat,
     };
     (result, evidence)
 }

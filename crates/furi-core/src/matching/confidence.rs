@@ -52,6 +52,9 @@ pub struct Evidence {
     /// The product of [`boundary_certainty`] over the boundaries the movement profile
     /// was fitted at (1 where none was).
     pub boundary_certainty: f64,
+    /// Whether an instance of the same furi comes before it: the placement let it in
+    /// only by [`PresenceRule::repeat_margin`] more, and so must its own span.
+    pub repeat: bool,
 }
 
 /// The movement profile's rival place, its fit and its move, as odds that the
@@ -117,7 +120,8 @@ pub fn of_story(rule: &PresenceRule, found: &[Evidence]) -> Vec<Judgement> {
     found
         .iter()
         .map(|e| {
-            let presence = rule.confidence(e.score);
+            let bar = if e.repeat { rule.repeat_margin() } else { 0.0 };
+            let presence = rule.confidence(e.score + bar);
             let tempo = story_tempo.map_or(1.0, |t| tempo_factor(e.tempo_ratio.ln() - t));
             let cost = story_score.map_or(1.0, |s| cost_factor(f64::from(e.score), s));
             let unseen = UNSEEN_BOUNDARY.powi(i32::from(e.unseen_boundaries));
@@ -192,6 +196,24 @@ mod tests {
         assert!(!of_story(&rule, &[far])[0].present);
     }
 
+    #[test]
+    fn a_repeat_must_clear_the_placements_higher_bar_on_its_own_span() {
+        let rule = PresenceRule::default();
+        // Between the repeat's bar (0.225) and the first instance's (0.45).
+        let first = evidence(0.3, 1.0);
+        let repeat = Evidence {
+            repeat: true,
+            ..first
+        };
+        let j = of_story(&rule, &[first, repeat]);
+        assert!(j[0].present && !j[1].present, "{j:?}");
+        let clear = Evidence {
+            score: 0.1,
+            ..repeat
+        };
+        assert!(of_story(&rule, &[first, clear])[1].present);
+    }
+
     fn evidence(score: f32, tempo_ratio: f64) -> Evidence {
         Evidence {
             score,
@@ -199,6 +221,7 @@ mod tests {
             unseen_boundaries: 0,
             disputed_boundaries: 0,
             boundary_certainty: 1.0,
+            repeat: false,
         }
     }
 

@@ -65,6 +65,12 @@ impl PresenceRule {
         let width = (self.threshold * self.softness).max(1e-6);
         1.0 / (1.0 + (f64::from(score - self.threshold) / f64::from(width)).exp())
     }
+
+    /// How much further below the threshold a furi's second and later instances
+    /// must come: a student dancing a furi twice is rarer than dancing it once.
+    pub fn repeat_margin(&self) -> f32 {
+        self.threshold * 0.5
+    }
 }
 
 /// The median of the finite costs: how well the reference matches anywhere.
@@ -108,15 +114,15 @@ enum Choice {
 ///
 /// `last[k][i]` is the best total over frames [0, i) when the last instance placed is
 /// of item k; `upto[k][i] = min(upto[k-1][i], last[k][i])` allows items to be absent.
-/// A repeat must beat the threshold by `repeat_margin` more than a first instance:
-/// a student dancing a furi twice is rarer than dancing it once.
+/// A repeat must beat the threshold by [`PresenceRule::repeat_margin`] more than a
+/// first instance.
 pub fn place(items: &[Candidates], n: usize, rule: &PresenceRule) -> Vec<Placed> {
     let k_count = items.len();
     if k_count == 0 || n == 0 {
         return Vec::new();
     }
     let width = n + 1;
-    let repeat_margin = rule.threshold * 0.5;
+    let repeat_margin = rule.repeat_margin();
     let mut last = vec![f32::INFINITY; k_count * width];
     let mut choice = vec![Choice::Carry; k_count * width];
     let mut upto_prev = vec![0.0f32; width];
