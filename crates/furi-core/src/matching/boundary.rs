@@ -219,7 +219,9 @@ fn best_tempo_among(
     offset: i64,
 ) -> Option<Fitted> {
     tempos_around(search.tempo)
-        .filter_map(|t| template_cost(student, template, edge, offset as f64, t).map(|c| (offset, t, c)))
+        .filter_map(|t| {
+            template_cost(student, template, edge, offset as f64, t).map(|c| (offset, t, c))
+        })
         .min_by(|a, b| a.2.total_cmp(&b.2))
 }
 
@@ -232,7 +234,12 @@ struct Coarse {
 
 /// Every `stride` offsets across the window (the speeds are smooth over a tenth
 /// of the template), each at its best tempo.
-fn coarse_grid(student: &Profile<'_>, template: &Profile<'_>, edge: Edge, search: Search) -> Coarse {
+fn coarse_grid(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    search: Search,
+) -> Coarse {
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
     let stride = ((template.series.frames() as f64 * search.tempo / COARSE_STEPS_PER_TEMPLATE)
@@ -455,7 +462,7 @@ mod tests {
             tempo: 1.0,
             window: 40,
             rival_frames: 10.0,
-                rate: Hz(100.0),
+            rate: Hz(100.0),
         };
         let fit = place(
             &Profile {
@@ -481,7 +488,7 @@ mod tests {
             tempo: 1.0,
             window: 3,
             rival_frames: 10.0,
-                rate: Hz(100.0),
+            rate: Hz(100.0),
         };
         assert!(place_in(&student, &teacher[..40], Edge::Start, search).is_none());
     }
