@@ -128,6 +128,8 @@ pub struct FuriResult {
     pub aligned_frames: Vec<[usize; 2]>,
     /// How each boundary was placed: "pass" (where the student passes through the
     /// furi's first or last pose), "movement" (by the teacher's movement profile),
+    /// "pose" (by the teacher's pose trajectory, where the movement profile fitted
+    /// as well elsewhere),
     /// "filled" (the student was not seen there: by the movement profile over the
     /// samples filled over the gap), "first pass" (nothing fitted: where the first
     /// pass put it), "neighbour" (it crossed the neighbouring furi's boundary, which

@@ -36,7 +36,7 @@ pub enum Edge {
 
 impl Edge {
     /// +1 into the furi from a start, -1 from an end.
-    fn inwards(self) -> f64 {
+    pub(crate) fn inwards(self) -> f64 {
         match self {
             Edge::Start => 1.0,
             Edge::End => -1.0,
@@ -54,7 +54,7 @@ pub struct Profile<'a> {
 }
 
 impl Profile<'_> {
-    fn filled_at(&self, i: usize) -> u64 {
+    pub(crate) fn filled_at(&self, i: usize) -> u64 {
         self.filled.get(i).copied().unwrap_or(0)
     }
 }
@@ -78,6 +78,26 @@ pub struct BoundaryFit {
     /// How far the fit moved the boundary from the first pass's: where the two
     /// disagree by much, one of them is wrong.
     pub moved: Seconds,
+}
+
+/// Margins are taken between these bounds (a unique place fits a thousand times
+/// better than anywhere else; the cost of a perfect fit is no smaller than this).
+const MARGIN_RANGE: (f64, f64) = (1e-3, 1e3);
+const SMALLEST_FIT_COST: f64 = 1e-3;
+
+impl BoundaryFit {
+    /// How much worse the rival place fits, over the fit's own cost: near 0 the two
+    /// places fit alike.
+    pub fn margin(&self) -> f64 {
+        let cost = f64::from(self.cost);
+        let rival = f64::from(self.rival_cost);
+        let margin = if rival.is_finite() {
+            (rival - cost) / cost.max(SMALLEST_FIT_COST)
+        } else {
+            MARGIN_RANGE.1
+        };
+        margin.clamp(MARGIN_RANGE.0, MARGIN_RANGE.1)
+    }
 }
 
 /// How far (seconds, at the furi's tempo) another place must lie to be a rival.
@@ -111,7 +131,7 @@ const TEMPO_REFINE_STEPS: usize = 12;
 
 /// The student's feature row at a fractional frame, linearly interpolated, into
 /// `out`, and the dimensions filled in either neighbour; None outside the session.
-fn sample(student: &Profile<'_>, x: f64, out: &mut [f32]) -> Option<u64> {
+pub(crate) fn sample(student: &Profile<'_>, x: f64, out: &mut [f32]) -> Option<u64> {
     let n = student.series.frames();
     if n < 2 || !(0.0..=(n - 1) as f64).contains(&x) {
         return None;
@@ -175,7 +195,7 @@ pub(crate) fn parabola_vertex(a: f64, b: f64, c: f64) -> f64 {
 }
 
 /// The tempo in `[lo, hi]` where `cost` is lowest, by golden-section search.
-fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32) {
+pub(crate) fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32) {
     let phi = (5f64.sqrt() - 1.0) / 2.0;
     let value = |t: f64| cost(t).unwrap_or(f32::INFINITY);
     let (mut a, mut b) = (lo, hi);
@@ -202,10 +222,15 @@ fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32)
 /// An offset (frames), the tempo fitted there, and the fit's cost.
 type Fitted = (i64, f64, f32);
 
+/// The factor between neighbouring tempos of [`tempos_around`].
+pub(crate) fn tempo_step() -> f64 {
+    TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS))
+}
+
 /// The tempos tried at every offset: the furi's own, and steps of a factor up to
 /// [`TEMPO_SPREAD`] either way.
-fn tempos_around(tempo: f64) -> impl Iterator<Item = f64> {
-    let step = TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS));
+pub(crate) fn tempos_around(tempo: f64) -> impl Iterator<Item = f64> {
+    let step = tempo_step();
     (-TEMPO_STEPS..=TEMPO_STEPS).map(move |k| tempo * step.powi(k))
 }
 
@@ -223,6 +248,18 @@ fn best_tempo_among(
             template_cost(student, template, edge, offset as f64, t).map(|c| (offset, t, c))
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
+}
+
+/// The movement profile's cost at one offset (frames), at the best of the tempos
+/// around the furi's; None where it could not be judged.
+pub(crate) fn cost_at(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    search: Search,
+    offset: i64,
+) -> Option<f32> {
+    best_tempo_among(student, template, edge, search, offset).map(|(_, _, cost)| cost)
 }
 
 /// The window's offsets tried first, every `stride` from `first`, with their fits.
@@ -312,7 +349,7 @@ pub fn place(
     template_cost(student, template, edge, search.guess.max(0.0), search.tempo)?;
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
-    let step = TEMPO_SPREAD.powf(1.0 / f64::from(TEMPO_STEPS));
+    let step = tempo_step();
     let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
     let best_tempo_at = |offset: i64| best_tempo_among(student, template, edge, search, offset);
     let Coarse {

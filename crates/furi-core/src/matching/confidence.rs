@@ -70,25 +70,14 @@ const CERTAINTY_INTERCEPT: f64 = 5.8;
 const CERTAINTY_PER_LN_MARGIN: f64 = 0.65;
 const CERTAINTY_PER_FIT_COST: f64 = -3.0;
 const CERTAINTY_PER_SECOND_MOVED: f64 = -8.9;
-/// Margins are taken between these bounds (a unique place fits a thousand times
-/// better than anywhere else; the cost of a perfect fit is no smaller than this).
-const MARGIN_RANGE: (f64, f64) = (1e-3, 1e3);
-const SMALLEST_FIT_COST: f64 = 1e-3;
 
 /// How likely a boundary placed near this fit is within a quarter second: the odds
 /// above, times the share of the window where the student was seen enough to judge
 /// a place (the boundary may lie where she was not).
 pub fn boundary_certainty(fit: &BoundaryFit) -> f64 {
-    let cost = f64::from(fit.cost);
-    let rival = f64::from(fit.rival_cost);
-    let margin = if rival.is_finite() {
-        (rival - cost) / cost.max(SMALLEST_FIT_COST)
-    } else {
-        MARGIN_RANGE.1
-    };
     let ln_odds = CERTAINTY_INTERCEPT
-        + CERTAINTY_PER_LN_MARGIN * margin.clamp(MARGIN_RANGE.0, MARGIN_RANGE.1).ln()
-        + CERTAINTY_PER_FIT_COST * cost
+        + CERTAINTY_PER_LN_MARGIN * fit.margin().ln()
+        + CERTAINTY_PER_FIT_COST * f64::from(fit.cost)
         + CERTAINTY_PER_SECOND_MOVED * fit.moved.0;
     (1.0 - fit.unseen_share) / (1.0 + (-ln_odds).exp())
 }
@@ -128,7 +117,9 @@ pub fn of_story(rule: &PresenceRule, found: &[Evidence]) -> Vec<Judgement> {
             let disputed = DISPUTED_BOUNDARY.powi(i32::from(e.disputed_boundaries));
             Judgement {
                 confidence: presence * tempo * cost * unseen * disputed * e.boundary_certainty,
-                present: presence * tempo >= 0.5,
+                // A repeat is rarer than a first instance: all its evidence must
+                // hold, its cost against the story's too.
+                present: presence * tempo * if e.repeat { cost } else { 1.0 } >= 0.5,
             }
         })
         .collect()

@@ -4,6 +4,7 @@
 
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{Around, PassRule, pass_through};
+use super::trajectory::{self, Poses};
 use crate::body::features::Features;
 use crate::units::Hz;
 
@@ -62,6 +63,8 @@ pub struct TeacherEdge {
     pub reach: f64,
     /// The teacher's mean summed part speed within the template (rad/s).
     pub mean_speed: f64,
+    /// Her features over the template, for the pose trajectory.
+    pub poses: Features,
 }
 
 /// The teacher's two boundaries and standing pose.
@@ -105,6 +108,17 @@ fn template_frames(speeds: &[f64], rate: Hz) -> usize {
     cap.max(2).min(n)
 }
 
+/// The pose trajectory's template: at least this long (a short stretch of slow
+/// movement hardly moves), and no longer than half the furi.
+const POSE_TEMPLATE_S: f64 = 1.0;
+
+fn pose_template_frames(speed_frames: usize, features: &Features) -> usize {
+    let least = (POSE_TEMPLATE_S * features.rate.0).round() as usize;
+    speed_frames
+        .max(least.min(features.frames() / 2))
+        .min(features.frames())
+}
+
 impl TeacherEdge {
     /// The edge of the teacher's furi: `features` and `speeds` are its frames from
     /// the boundary inwards at the session's rate (all of the furi).
@@ -124,6 +138,7 @@ impl TeacherEdge {
             pose,
             reach,
             mean_speed,
+            poses: features.slice(0..pose_template_frames(frames, features)),
         }
     }
 }
@@ -151,6 +166,9 @@ pub enum Placing {
     Pass { profile: BoundaryFit },
     /// By the movement profile, with its fit.
     Profile(BoundaryFit),
+    /// By the pose trajectory, where the movement profile (`profile`) fitted as
+    /// well elsewhere.
+    Pose { profile: BoundaryFit },
     /// By the movement profile over samples filled where the student was not seen.
     Filled(BoundaryFit),
     /// Where the first pass put it: nothing fitted.
@@ -166,6 +184,7 @@ impl Placing {
         match self {
             Placing::Pass { .. } => "pass",
             Placing::Profile(_) => "movement",
+            Placing::Pose { .. } => "pose",
             Placing::Filled(_) => "filled",
             Placing::FirstPass => "first pass",
             Placing::Neighbour(_) => "neighbour",
@@ -176,6 +195,7 @@ impl Placing {
     pub fn fit(self) -> Option<BoundaryFit> {
         match self {
             Placing::Pass { profile: fit }
+            | Placing::Pose { profile: fit }
             | Placing::Profile(fit)
             | Placing::Filled(fit)
             | Placing::Neighbour(fit) => Some(fit),
@@ -293,10 +313,73 @@ fn place_edge(
             frame,
             placing: Placing::Pass { profile: fit },
         },
-        None => Placed {
-            frame: fit.frame,
-            placing: Placing::Profile(fit),
+        None => placed_by_pose_if_undecided(
+            student,
+            of_edge,
+            Undecided {
+                speeds,
+                template,
+                edge,
+                fit,
+                search,
+            },
+        ),
+    }
+}
+
+/// A movement profile's fit, with what it was fitted on.
+struct Undecided<'a> {
+    speeds: Profile<'a>,
+    template: Profile<'a>,
+    edge: Edge,
+    fit: BoundaryFit,
+    search: Search,
+}
+
+/// The movement profile's place, unless a rival place fits almost as well: then the
+/// pose trajectory's ([`trajectory`]), within the same window around the first pass,
+/// if the profile fits there about as well as at its best (the pose decides only
+/// between places the profile cannot tell apart).
+fn placed_by_pose_if_undecided(
+    student: &Student<'_>,
+    of_edge: &TeacherEdge,
+    Undecided {
+        speeds,
+        template,
+        edge,
+        fit,
+        search,
+    }: Undecided<'_>,
+) -> Placed {
+    let by_profile = Placed {
+        frame: fit.frame,
+        placing: Placing::Profile(fit),
+    };
+    if fit.margin() >= trajectory::UNDECIDED_MARGIN {
+        return by_profile;
+    }
+    let poses = Poses {
+        student: Profile {
+            series: student.features.series(),
+            filled: &student.features.filled,
         },
+        template: Profile {
+            series: of_edge.poses.series(),
+            filled: &of_edge.poses.filled,
+        },
+        dims: of_edge.pose.len(),
+    };
+    let as_well = |frame: &f64| {
+        boundary::cost_at(&speeds, &template, edge, search, frame.round() as i64).is_some_and(
+            |cost| f64::from(cost) <= (1.0 + trajectory::UNDECIDED_MARGIN) * f64::from(fit.cost),
+        )
+    };
+    match trajectory::place(&poses, edge, search).filter(as_well) {
+        Some(frame) => Placed {
+            frame,
+            placing: Placing::Pose { profile: fit },
+        },
+        None => by_profile,
     }
 }
 

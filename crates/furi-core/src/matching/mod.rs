@@ -1,6 +1,7 @@
 //! Matching the teacher's furi against a student's session: the one-pass
 //! subsequence kernel, the joint placement of a whole story, boundary refinement
-//! and the full alignment of one furi.
+//! (movement profile, pass through the pose, pose trajectory) and the full
+//! alignment of one furi.
 
 pub mod align;
 pub mod anchored;
@@ -12,6 +13,7 @@ pub mod kernel;
 pub mod pass;
 pub mod placement;
 pub mod simd;
+pub mod trajectory;
 
 pub use kernel::{EndMatch, Reference, Series};
 

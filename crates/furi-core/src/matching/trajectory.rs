@@ -1,0 +1,206 @@
+//! Places a boundary by the pose trajectory: the teacher's poses from her boundary
+//! inwards, slid rigidly along the student's.
+//!
+//! The movement profile ([`super::boundary`]) needs the speeds to change near the
+//! boundary. Where the dancer moves slowly and evenly through it (a phrase cut out
+//! of continuous motion at a speed minimum), the profile fits almost as well a
+//! quarter second either way, and the pass ([`super::pass`]) finds no sharp minimum
+//! of the distance to one pose. The way through the poses still says where she is:
+//! a whole template of poses matches in one place only, so long as she moves at all.
+//! Poses trade the size of a movement for its timing as speeds do not (a student who
+//! moves less far fits best a little early or late), so this decides only where the
+//! profile could not.
+
+use super::boundary::{
+    Edge, Profile, Search, best_tempo, parabola_vertex, sample, tempo_step, tempos_around,
+};
+
+/// The profile cannot decide when its best place more than
+/// [`super::boundary::RIVAL_S`] away fits less than this many times worse again
+/// (margin = rival / best - 1), and the pose may move the boundary only to where
+/// the profile fits no worse than that either. Chosen on the large dev split (`furi
+/// make-corpus --split dev --stories 20 --real-cases 10`, 1,108 boundaries): any
+/// margin from 0.5 to 1.5 did about as well (boundaries more than 0.25 s off: 12
+/// before, 7 with the pose deciding); never on the test split.
+pub const UNDECIDED_MARGIN: f64 = 1.0;
+
+/// The two pose trajectories.
+#[derive(Clone, Copy, Debug)]
+pub struct Poses<'a> {
+    /// The student's features, pose dimensions first.
+    pub student: Profile<'a>,
+    /// The teacher's features from her boundary inwards, over the template.
+    pub template: Profile<'a>,
+    /// How many of the first dimensions of each row are the pose.
+    pub dims: usize,
+}
+
+/// How badly the poses fit with the template's boundary at session frame `at`, at
+/// `tempo` session frames per teacher frame: the summed squared distance between the
+/// student's poses and the teacher's, less their mean difference (a posture offset
+/// of another body or marker placement shifts every pose alike), over how far the
+/// teacher's poses spread about their mean (so 1 is as far off as the template's
+/// own movement). Samples filled over missing markers are left out; None if the
+/// template leaves the session or less than half of it was seen.
+fn misfit(poses: &Poses<'_>, edge: Edge, at: f64, tempo: f64) -> Option<f64> {
+    let dims = poses.dims;
+    let template = poses.template.series;
+    let frames = template.frames();
+    let pose_bits = if dims >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << dims) - 1
+    };
+    let mut mean = vec![0.0f64; dims];
+    for j in 0..frames {
+        for (m, t) in mean.iter_mut().zip(template.row(j)) {
+            *m += f64::from(*t) / frames as f64;
+        }
+    }
+    // The student's poses less the teacher's, per template row seen; their mean is
+    // a posture offset (another body, markers placed otherwise), not a misfit.
+    let mut row = vec![0.0f32; poses.student.series.dims];
+    let mut differences: Vec<f64> = Vec::with_capacity(frames * dims);
+    let mut spread = 0.0f64;
+    for j in 0..frames {
+        let filled = sample(
+            &poses.student,
+            at + edge.inwards() * j as f64 * tempo,
+            &mut row,
+        )? | poses.template.filled_at(j);
+        if filled & pose_bits != 0 {
+            continue;
+        }
+        for (d, t) in template.row(j)[..dims].iter().enumerate() {
+            differences.push(f64::from(row[d]) - f64::from(*t));
+            spread += (f64::from(*t) - mean[d]).powi(2);
+        }
+    }
+    let seen = differences.len() / dims.max(1);
+    let mut offset = vec![0.0f64; dims];
+    for (k, difference) in differences.iter().enumerate() {
+        offset[k % dims] += difference / seen.max(1) as f64;
+    }
+    let miss: f64 = differences
+        .iter()
+        .enumerate()
+        .map(|(k, difference)| (difference - offset[k % dims]).powi(2))
+        .sum();
+    if seen * 2 < frames || spread <= f64::EPSILON {
+        return None;
+    }
+    Some(miss / spread)
+}
+
+/// The boundary (session frames, fractional) where the teacher's poses fit the
+/// student's best: every offset within the window around the first pass's guess,
+/// each at the best of the tempos around the furi's, then a parabola between frames.
+/// None where no offset could be judged.
+pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
+    if poses.template.series.frames() < 2 || poses.dims == 0 || search.tempo <= 0.0 {
+        return None;
+    }
+    let centre = search.guess.round() as i64;
+    let window = search.window as i64;
+    let at = |x: i64, tempo: f64| misfit(poses, edge, x as f64, tempo);
+    let mut best: Option<(i64, f64, f64)> = None;
+    for x in (centre - window).max(0)..=centre + window {
+        for tempo in tempos_around(search.tempo) {
+            if let Some(cost) = at(x, tempo)
+                && best.is_none_or(|(_, _, b)| cost < b)
+            {
+                best = Some((x, tempo, cost));
+            }
+        }
+    }
+    let (x, grid_tempo, _) = best?;
+    // The tempo between the grid's steps, as the movement profile's: a tempo a step
+    // off moves the best offset with it, and would not scale with the take's.
+    let as_f32 = |t: f64| at(x, t).map(|c| c as f32);
+    let (tempo, cost) = best_tempo(
+        &as_f32,
+        grid_tempo / tempo_step(),
+        grid_tempo * tempo_step(),
+    );
+    let cost = f64::from(cost);
+    let shift = match (at(x - 1, tempo), at(x + 1, tempo)) {
+        (Some(a), Some(c)) => parabola_vertex(a, cost, c),
+        _ => 0.0,
+    };
+    Some(x as f64 + shift)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matching::kernel::Series;
+    use crate::units::Hz;
+
+    /// One pose dimension that moves evenly (no speed change at all) along a curve
+    /// that never comes back: x(t) = sin(t / 40) + t / 100.
+    fn even_movement(frames: usize, from: f64, speed: f64) -> Vec<f32> {
+        (0..frames)
+            .map(|i| {
+                let t = from + i as f64 * speed;
+                ((t / 40.0).sin() + t / 100.0) as f32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn even_movement_is_placed_where_the_poses_match() {
+        // The student is the teacher's movement from frame 0 at 0.8 of her speed;
+        // the teacher's furi starts at her frame 120, the student's at 150.
+        let student = even_movement(400, 0.0, 0.8);
+        let template = even_movement(60, 120.0, 1.0);
+        let poses = Poses {
+            student: Profile {
+                series: Series::new(&student, 1),
+                filled: &[],
+            },
+            template: Profile {
+                series: Series::new(&template, 1),
+                filled: &[],
+            },
+            dims: 1,
+        };
+        let search = Search {
+            guess: 170.0,
+            tempo: 1.25,
+            window: 40,
+            rival_frames: 10.0,
+            rate: Hz(100.0),
+        };
+        let at = place(&poses, Edge::Start, search).unwrap();
+        assert!((at - 150.0).abs() < 0.5, "{at}");
+    }
+
+    #[test]
+    fn a_posture_offset_does_not_move_the_boundary() {
+        let student: Vec<f32> = even_movement(400, 0.0, 1.0)
+            .iter()
+            .map(|v| v + 0.3)
+            .collect();
+        let template = even_movement(60, 200.0, 1.0);
+        let poses = Poses {
+            student: Profile {
+                series: Series::new(&student, 1),
+                filled: &[],
+            },
+            template: Profile {
+                series: Series::new(&template, 1),
+                filled: &[],
+            },
+            dims: 1,
+        };
+        let search = Search {
+            guess: 190.0,
+            tempo: 1.0,
+            window: 30,
+            rival_frames: 10.0,
+            rate: Hz(100.0),
+        };
+        let at = place(&poses, Edge::Start, search).unwrap();
+        assert!((at - 200.0).abs() < 0.5, "{at}");
+    }
+}
