@@ -62,11 +62,37 @@ fn confidence_keeps_its_promise(e: &Evaluation) {
     );
 }
 
+/// A furi with a boundary more than half a second off is not shown as more likely
+/// right than wrong; and the furi found at all are the ones there, so how many of
+/// them count says the check was not empty.
+fn large_errors_are_doubted(e: &Evaluation) -> usize {
+    let mut hits = 0;
+    for i in e.instances.iter().filter(|i| i.outcome == "hit") {
+        hits += 1;
+        let worst = i
+            .start_error_s
+            .unwrap_or(0.0)
+            .abs()
+            .max(i.end_error_s.unwrap_or(0.0).abs());
+        if worst > 0.5 {
+            let confidence = i.confidence.unwrap_or(1.0);
+            assert!(
+                confidence < 0.5,
+                "{} {}: {worst:.3} s off at confidence {confidence:.2}",
+                i.session,
+                i.name
+            );
+        }
+    }
+    hits
+}
+
 #[test]
 fn the_dev_split_is_found_as_measured() {
     let e = evaluated(Split::Dev);
     holds_up(&e);
     confidence_keeps_its_promise(&e);
+    assert!(large_errors_are_doubted(&e) >= 30);
 }
 
 #[test]
@@ -74,6 +100,7 @@ fn the_test_split_is_found_as_measured() {
     let e = evaluated(Split::Test);
     holds_up(&e);
     confidence_keeps_its_promise(&e);
+    assert!(large_errors_are_doubted(&e) >= 30);
 }
 
 #[test]
