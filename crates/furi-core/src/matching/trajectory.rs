@@ -106,7 +106,7 @@ pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
     let mut best: Option<(i64, f64, f64)> = None;
     for x in (centre - window).max(0)..=centre + window {
         for tempo in tempos_around(search.tempo) {
-            if let Some(cost) = at(x, tempo)
+            if let Some(cost) = at(x, tempo).filter(|c| c.is_finite())
                 && best.is_none_or(|(_, _, b)| cost < b)
             {
                 best = Some((x, tempo, cost));
