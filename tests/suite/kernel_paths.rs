@@ -2,7 +2,10 @@
 //! the same normalised cost (compared bit for bit) and the same start for every
 //! session frame, on sizes that leave remainders in every vector width, on data
 //! that makes the recurrence's choices hard (ties, zeros, unreachable ends) and on
-//! data of extreme magnitudes (products that overflow or underflow).
+//! data of extreme magnitudes (products that overflow or underflow). A path this
+//! CPU lacks is checked by its own ignored test, run with `--ignored` on a CPU that
+//! has it (the sweep it shares is checked here through the portable lanes of the
+//! unit tests).
 
 use furi::matching::simd::{self, KernelPath};
 use furi::matching::{EndMatch, Reference, Series, kernel, subsequence};
@@ -90,12 +93,21 @@ fn same(a: &[EndMatch], b: &[EndMatch]) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs every path on one problem against the scalar kernel.
+/// Runs every path this CPU has on one problem against the scalar kernel.
 fn check(reference: &[f32], session: &[f32], dims: usize) -> Result<(), String> {
+    check_on(&simd::available_paths(), reference, session, dims)
+}
+
+fn check_on(
+    paths: &[KernelPath],
+    reference: &[f32],
+    session: &[f32],
+    dims: usize,
+) -> Result<(), String> {
     let r = Reference::new(Series::new(reference, dims));
     let s = Series::new(session, dims);
     let expected = kernel::subsequence_scalar(&r, s);
-    for path in simd::available_paths() {
+    for &path in paths {
         same(&simd::subsequence_with(path, &r, s), &expected)
             .map_err(|e| format!("{path}: {e}"))?;
     }
@@ -103,11 +115,15 @@ fn check(reference: &[f32], session: &[f32], dims: usize) -> Result<(), String> 
 }
 
 fn check_sizes(data: Data, seed: u64, sizes: &[(usize, usize, usize)]) {
+    check_sizes_on(&simd::available_paths(), data, seed, sizes);
+}
+
+fn check_sizes_on(paths: &[KernelPath], data: Data, seed: u64, sizes: &[(usize, usize, usize)]) {
     let mut rng = Rng(seed);
     for &(m, n, dims) in sizes {
         let reference = series(&mut rng, data, m, dims);
         let session = series(&mut rng, data, n, dims);
-        if let Err(e) = check(&reference, &session, dims) {
+        if let Err(e) = check_on(paths, &reference, &session, dims) {
             panic!("{data:?} M = {m}, N = {n}, D = {dims}: {e}");
         }
     }
@@ -170,6 +186,38 @@ fn every_path_matches_the_scalar_kernel_on_a_long_session() {
     // Long enough for long paths, whose candidates' normalised costs are close
     // (the cases the cross products leave to the exact comparison).
     check_sizes(Data::RandomWalk, 5, &[(203, 3001, 3), (64, 2000, 30)]);
+}
+
+/// A path on every kind of data, for a CPU that has it (`subsequence_with` would
+/// quietly give the scalar's numbers elsewhere, so the test insists on the CPU).
+fn check_path_everywhere(path: KernelPath) {
+    assert!(
+        simd::available_paths().contains(&path),
+        "this CPU cannot run the {path} path"
+    );
+    let sizes = all_sizes();
+    check_sizes_on(&[path], Data::RandomWalk, 1, &sizes);
+    check_sizes_on(&[path], Data::SmallIntegers, 2, &sizes);
+    check_sizes_on(&[path], Data::Extreme, 4, &sizes);
+    check_sizes_on(&[path], Data::Tiny, 11, &sizes);
+    check_sizes_on(
+        &[path],
+        Data::RandomWalk,
+        5,
+        &[(203, 3001, 3), (64, 2000, 30)],
+    );
+}
+
+#[test]
+#[ignore = "needs a CPU with AVX-512F: run with --ignored on one (fails where it is missing)"]
+fn the_avx512_path_matches_the_scalar_kernel() {
+    check_path_everywhere(KernelPath::Avx512);
+}
+
+#[test]
+#[ignore = "needs a CPU with AVX2 and FMA: run with --ignored on one (fails where they are missing)"]
+fn the_avx2_path_matches_the_scalar_kernel() {
+    check_path_everywhere(KernelPath::Avx2);
 }
 
 #[test]

@@ -242,7 +242,7 @@ struct Candidate {
 
 /// The step into a cell: diag, replaced by long session if its normalised cost is
 /// lower, replaced by long reference if lower still. The vector paths make the same
-/// choice in vector form (see `simd::decide`).
+/// choice in vector form (see `simd::sweep`).
 #[inline(always)]
 fn choose_step(diag: Candidate, long_session: Candidate, long_reference: Candidate) -> Candidate {
     let less = |a: Candidate, b: Candidate| normalised_less(a.cost, a.weight, b.cost, b.weight);

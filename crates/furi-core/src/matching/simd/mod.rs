@@ -1,5 +1,14 @@
 //! Explicit SIMD versions of the subsequence kernel, chosen at run time.
 //!
+//! Written by hand because no crate does this sweep: it is the subsequence
+//! recurrence with the start carried along and three candidates chosen by exactly
+//! compared normalised costs, which has to agree with [`super::kernel`] to the bit,
+//! and the compiler does not vectorise the scalar loop (each cell depends on its
+//! neighbour in the same column through the choice). The sweep is written once
+//! ([`sweep`]) over a small trait of vector operations ([`lanes::Lanes`]), which
+//! each instruction set implements with its intrinsics, and which plain arrays
+//! implement for the tests.
+//!
 //! Every cell of a column depends only on the two previous columns, so a column is
 //! vectorised over the reference index j: lane t of a vector is reference frame
 //! j0 + t. Local costs and recurrence are fused into one sweep over the reference,
@@ -9,7 +18,7 @@
 //! `r_k (-2 s_k)` for k = 0..D in order with fused multiply-adds (fused on every
 //! path, so rounded once each, as the scalar `mul_add`), and the costs stored are
 //! the same sums; the three-way choice between diag, long session and long
-//! reference makes the scalar's exact comparisons, decided as the `decide` module
+//! reference makes the scalar's exact comparisons, decided as the [`sweep`] module
 //! says: by cost alone where the three candidates share their start (most blocks),
 //! by rounded cross products where those provably agree, and in f64, as the scalar
 //! does, where they do not.
@@ -31,10 +40,12 @@ use super::kernel::{self, EndMatch, Reference, Series};
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod avx512;
-#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-mod decide;
+mod lanes;
 #[cfg(target_arch = "aarch64")]
 mod neon;
+#[cfg(test)]
+mod portable;
+mod sweep;
 
 /// One implementation of the kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -116,32 +127,27 @@ pub fn subsequence_with(
     reference: &Reference,
     session: Series<'_>,
 ) -> Vec<EndMatch> {
-    if !path.is_available() || !vector_paths_apply(reference, session) {
+    if !vector_paths_apply(reference, session) {
         return kernel::subsequence_scalar(reference, session);
     }
-    match path {
+    let vector = match path {
         #[cfg(target_arch = "x86_64")]
-        KernelPath::Avx512 => run(
-            reference,
-            session,
-            avx512::group(reference.dims),
-            |ws, queries, ends, i| {
-                // SAFETY: the CPU has AVX-512F (checked by `is_available`).
-                unsafe { avx512::sweep(ws, queries, ends, i) }
-            },
-        ),
+        KernelPath::Avx512 => avx512::Avx512::new().map(|isa| run_lanes(isa, reference, session)),
         #[cfg(target_arch = "x86_64")]
-        KernelPath::Avx2 => run(reference, session, avx2::GROUP, |ws, queries, ends, i| {
-            // SAFETY: the CPU has AVX2 and FMA (checked by `is_available`).
-            unsafe { avx2::sweep(ws, queries, ends, i) }
-        }),
+        KernelPath::Avx2 => avx2::Avx2::new().map(|isa| run_lanes(isa, reference, session)),
         #[cfg(target_arch = "aarch64")]
-        KernelPath::Neon => run(reference, session, neon::GROUP, |ws, queries, ends, i| {
-            // SAFETY: Advanced SIMD is baseline on aarch64.
-            unsafe { neon::sweep(ws, queries, ends, i) }
-        }),
-        _ => kernel::subsequence_scalar(reference, session),
-    }
+        KernelPath::Neon => neon::Neon::new().map(|isa| run_lanes(isa, reference, session)),
+        _ => None,
+    };
+    vector.unwrap_or_else(|| kernel::subsequence_scalar(reference, session))
+}
+
+/// The kernel by the sweep over `isa`'s lanes.
+fn run_lanes<I: lanes::Lanes>(isa: I, reference: &Reference, session: Series<'_>) -> Vec<EndMatch> {
+    let group = sweep::group::<I>(reference.dims);
+    run(reference, session, group, |ws, queries, ends, i| {
+        sweep::sweep(isa, ws, queries, ends, i)
+    })
 }
 
 /// Whether the vector paths can compute this problem: matching non-empty shapes,
@@ -166,7 +172,6 @@ struct Workspace {
     m: usize,
     dims: usize,
     /// Reference frames rounded up to whole vectors of every width used.
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     stride: usize,
     /// Block-major: the values of every dimension for 16 reference frames, then
     /// the next 16 (see [`Workspace::offset`]), zero past the reference's end,
@@ -183,7 +188,6 @@ struct Workspace {
     last2: ColumnState,
     /// Local costs computed ahead of the recurrence by the paths that do (one row
     /// per session frame of a sweep, laid out by the path).
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     tile: Lines,
 }
 
@@ -238,7 +242,6 @@ impl Lines {
     }
 
     /// Grows to at least `len` floats, new ones `value`.
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     fn grow_to(&mut self, len: usize, value: f32) {
         let lines = len.div_ceil(MAX_LANES);
         if self.0.len() < lines {
@@ -271,15 +274,12 @@ const MAX_LANES: usize = 16;
 
 impl Workspace {
     /// Whether a sweep of `group` session frames (`queries` holding what
-    /// [`write_queries`] makes of them, `ends` one entry each) fits this workspace:
-    /// the bounds every path's unchecked loads rely on. `fixed_dims` is the
-    /// dimensions a path instance was made for, 0 for any.
-    fn fits(&self, queries: &[f32], ends: &[(f32, f32)], group: usize, fixed_dims: usize) -> bool {
+    /// [`write_queries`] makes of them, `ends` one entry each) fits this workspace.
+    fn fits(&self, queries: &[f32], ends: &[(f32, f32)], group: usize) -> bool {
         self.dims > 0
             && self.m > 0
             && queries.len() == group * (self.dims + 1)
             && ends.len() == group
-            && (fixed_dims == 0 || fixed_dims == self.dims)
     }
 
     /// Where reference frame j's dimension k is in `reference`; a vector of up to
@@ -292,7 +292,6 @@ impl Workspace {
     /// frames, written without the division and remainder, which the compiler
     /// cannot remove from `offset(dims, block * MAX_LANES, k)` (the product might
     /// wrap).
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     fn block_offset(dims: usize, block: usize, k: usize) -> usize {
         (block * dims + k) * MAX_LANES
     }
