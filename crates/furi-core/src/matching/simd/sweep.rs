@@ -227,8 +227,16 @@ unsafe fn local_costs<I: Lanes, const F: usize, const D: usize, const B: usize>(
     let dims = if D == 0 { dims } else { D };
     let zero = isa.splat(0.0);
     let mut sums = [[zero; F]; B];
-    // (`write_queries` puts value k of frame f at k * F + f, the norms first.)
+    // (`write_queries` puts value k of frame f at k * F + f, the norms first. Their
+    // length is checked once, before the loop over the dimensions, so that its trip
+    // count is one the compiler knows: a constant for fixed dimensions, which
+    // unrolls it, and `dims` otherwise, which it unrolls by two. Through
+    // `take(dims)` every step tested two ends and the loop was not unrolled: 3 to 5 %
+    // slower at D = 42, measured on AVX2.)
     let Some((frame_norms, minus_twice)) = queries.split_at_checked(F) else {
+        return sums;
+    };
+    let Some(minus_twice) = minus_twice.get(..dims * F) else {
         return sums;
     };
     for (b, sums) in sums.iter_mut().enumerate() {
@@ -240,7 +248,7 @@ unsafe fn local_costs<I: Lanes, const F: usize, const D: usize, const B: usize>(
         }
     }
     let mut q = [zero; F];
-    for (k, values) in minus_twice.chunks_exact(F).take(dims).enumerate() {
+    for (k, values) in minus_twice.chunks_exact(F).enumerate() {
         for (q, &v) in q.iter_mut().zip(values) {
             *q = isa.splat(v);
         }
