@@ -11,6 +11,7 @@
 //! ([`Lanes::columns`], [`Lanes::tile`]), where the intrinsics inline.
 
 use super::Workspace;
+use super::sweep::Pass;
 
 /// `W` lanes of f32 and a mask of `W` flags; see the module doc.
 pub(super) trait Lanes: Copy {
@@ -88,10 +89,7 @@ pub(super) trait Lanes: Copy {
     fn columns<const F: usize, const D: usize, const TILED: bool>(
         self,
         ws: &mut Workspace,
-        queries: &[f32],
-        first: usize,
-        ends: &mut [(f32, f32)],
-        frame: usize,
+        pass: Pass<'_>,
     );
     /// [`super::sweep::tile_rows`] compiled for this instruction set.
     fn tile<const F: usize, const B: usize>(self, ws: &mut Workspace, queries: &[f32]);
@@ -156,26 +154,20 @@ macro_rules! entry_points {
         fn columns<const F: usize, const D: usize, const TILED: bool>(
             self,
             ws: &mut Workspace,
-            queries: &[f32],
-            first: usize,
-            ends: &mut [(f32, f32)],
-            frame: usize,
+            pass: sweep::Pass<'_>,
         ) {
             #[target_feature(enable = $features)]
             #[inline(never)]
             fn featured<I: Lanes, const F: usize, const D: usize, const TILED: bool>(
                 isa: I,
                 ws: &mut Workspace,
-                queries: &[f32],
-                first: usize,
-                ends: &mut [(f32, f32)],
-                frame: usize,
+                pass: sweep::Pass<'_>,
             ) {
-                sweep::columns::<I, F, D, TILED>(isa, ws, queries, first, ends, frame);
+                sweep::columns::<I, F, D, TILED>(isa, ws, pass);
             }
             // SAFETY: a value of this type exists only where its constructor found
             // the features on this CPU.
-            unsafe { featured::<Self, F, D, TILED>(self, ws, queries, first, ends, frame) }
+            unsafe { featured::<Self, F, D, TILED>(self, ws, pass) }
         }
 
         #[inline(always)]
