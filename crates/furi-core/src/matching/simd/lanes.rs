@@ -11,7 +11,6 @@
 //! ([`Lanes::columns`], [`Lanes::tile`]), where the intrinsics inline.
 
 use super::Workspace;
-use super::sweep::Pass;
 
 /// `W` lanes of f32 and a mask of `W` flags; see the module doc.
 pub(super) trait Lanes: Copy {
@@ -89,7 +88,10 @@ pub(super) trait Lanes: Copy {
     fn columns<const F: usize, const D: usize, const TILED: bool>(
         self,
         ws: &mut Workspace,
-        pass: Pass<'_>,
+        queries: &[f32],
+        first: usize,
+        ends: &mut [(f32, f32)],
+        frame: usize,
     );
     /// [`super::sweep::tile_rows`] compiled for this instruction set.
     fn tile<const F: usize, const B: usize>(self, ws: &mut Workspace, queries: &[f32]);
@@ -154,20 +156,26 @@ macro_rules! entry_points {
         fn columns<const F: usize, const D: usize, const TILED: bool>(
             self,
             ws: &mut Workspace,
-            pass: sweep::Pass<'_>,
+            queries: &[f32],
+            first: usize,
+            ends: &mut [(f32, f32)],
+            frame: usize,
         ) {
             #[target_feature(enable = $features)]
             #[inline(never)]
             fn featured<I: Lanes, const F: usize, const D: usize, const TILED: bool>(
                 isa: I,
                 ws: &mut Workspace,
-                pass: sweep::Pass<'_>,
+                queries: &[f32],
+                first: usize,
+                ends: &mut [(f32, f32)],
+                frame: usize,
             ) {
-                sweep::columns::<I, F, D, TILED>(isa, ws, pass);
+                sweep::columns::<I, F, D, TILED>(isa, ws, queries, first, ends, frame);
             }
             // SAFETY: a value of this type exists only where its constructor found
             // the features on this CPU.
-            unsafe { featured::<Self, F, D, TILED>(self, ws, pass) }
+            unsafe { featured::<Self, F, D, TILED>(self, ws, queries, first, ends, frame) }
         }
 
         #[inline(always)]

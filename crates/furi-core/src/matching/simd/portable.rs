@@ -93,9 +93,12 @@ impl<const W: usize, const PASS: usize, const FUSED: usize> Lanes for Portable<W
     fn columns<const F: usize, const D: usize, const TILED: bool>(
         self,
         ws: &mut Workspace,
-        pass: sweep::Pass<'_>,
+        queries: &[f32],
+        first: usize,
+        ends: &mut [(f32, f32)],
+        frame: usize,
     ) {
-        sweep::columns::<Self, F, D, TILED>(self, ws, pass);
+        sweep::columns::<Self, F, D, TILED>(self, ws, queries, first, ends, frame);
     }
     fn tile<const F: usize, const B: usize>(self, ws: &mut Workspace, queries: &[f32]) {
         sweep::tile_rows::<Self, F, B>(self, ws, queries);

@@ -78,21 +78,15 @@ pub(super) fn sweep<I: Lanes>(
     }
     // Instances for the common dimensions keep the frames' values in registers.
     if fused {
-        let pass = Pass {
-            queries,
-            first: 0,
-            ends,
-            frame,
-        };
         return match (frames, ws.dims) {
-            (1, 1) => isa.columns::<1, 1, false>(ws, pass),
-            (1, 2) => isa.columns::<1, 2, false>(ws, pass),
-            (1, 3) => isa.columns::<1, 3, false>(ws, pass),
-            (1, _) => isa.columns::<1, 0, false>(ws, pass),
-            (_, 1) => isa.columns::<2, 1, false>(ws, pass),
-            (_, 2) => isa.columns::<2, 2, false>(ws, pass),
-            (_, 3) => isa.columns::<2, 3, false>(ws, pass),
-            (_, _) => isa.columns::<2, 0, false>(ws, pass),
+            (1, 1) => isa.columns::<1, 1, false>(ws, queries, 0, ends, frame),
+            (1, 2) => isa.columns::<1, 2, false>(ws, queries, 0, ends, frame),
+            (1, 3) => isa.columns::<1, 3, false>(ws, queries, 0, ends, frame),
+            (1, _) => isa.columns::<1, 0, false>(ws, queries, 0, ends, frame),
+            (_, 1) => isa.columns::<2, 1, false>(ws, queries, 0, ends, frame),
+            (_, 2) => isa.columns::<2, 2, false>(ws, queries, 0, ends, frame),
+            (_, 3) => isa.columns::<2, 3, false>(ws, queries, 0, ends, frame),
+            (_, _) => isa.columns::<2, 0, false>(ws, queries, 0, ends, frame),
         };
     }
     if frames == TILE_FRAMES {
@@ -106,16 +100,10 @@ pub(super) fn sweep<I: Lanes>(
         if first > 0 {
             ws.advance(pass, frame + first - 1);
         }
-        let frames = Pass {
-            queries,
-            first,
-            ends,
-            frame: frame + first,
-        };
         if pass == 1 {
-            isa.columns::<1, 0, true>(ws, frames);
+            isa.columns::<1, 0, true>(ws, queries, first, ends, frame + first);
         } else {
-            isa.columns::<2, 0, true>(ws, frames);
+            isa.columns::<2, 0, true>(ws, queries, first, ends, frame + first);
         }
     }
 }
@@ -291,34 +279,21 @@ struct Cells<V> {
     start: V,
 }
 
-/// The session frames of one pass over the reference, as [`columns`] takes them:
-/// the call's frames `first..` of those given by `queries` (all the call's, as
-/// `write_queries` makes them), one entry of `ends` each, the first of them session
-/// frame `frame`.
-pub(super) struct Pass<'a> {
-    queries: &'a [f32],
-    first: usize,
-    ends: &'a mut [(f32, f32)],
-    frame: usize,
-}
-
-/// The columns of the `F` session frames (1 or 2) of `pass`. With `TILED` their
-/// local costs are in the tile; otherwise they are computed here, block by block
-/// (computing them a block ahead, or into the tile, measured slower at D = 3), `D`
-/// being the dimension count if fixed, 0 for any.
+/// The columns of `F` session frames (1 or 2), the call's frames `first..`, the
+/// first of them session frame `frame`. With `TILED` their local costs are in the
+/// tile; otherwise they are computed here, block by block (computing them a block
+/// ahead, or into the tile, measured slower at D = 3), `D` being the dimension count
+/// if fixed, 0 for any.
 #[inline(always)]
 pub(super) fn columns<I: Lanes, const F: usize, const D: usize, const TILED: bool>(
     isa: I,
     ws: &mut Workspace,
-    pass: Pass<'_>,
+    queries: &[f32],
+    first: usize,
+    ends: &mut [(f32, f32)],
+    frame: usize,
 ) {
     const { assert!(F == 1 || F == 2) };
-    let Pass {
-        queries,
-        first,
-        ends,
-        frame,
-    } = pass;
     // The bounds of every load and store of the loop below, checked once for the
     // call: the column arrays hold FRONT + stride floats (`Workspace::new`), and the
     // blocks (up to the last reference frame) end within the stride.
