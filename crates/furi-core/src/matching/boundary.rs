@@ -220,7 +220,7 @@ pub(crate) fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) ->
 }
 
 /// An offset (frames), the tempo fitted there, and the fit's cost.
-type Fitted = (i64, f64, f32);
+pub(crate) type Fitted = (i64, f64, f32);
 
 /// The factor between neighbouring tempos of [`tempos_around`].
 pub(crate) fn tempo_step() -> f64 {
@@ -236,7 +236,7 @@ pub(crate) fn tempos_around(tempo: f64) -> impl Iterator<Item = f64> {
 
 /// The best of [`tempos_around`] the furi's at one offset; None where no tempo's
 /// template was seen enough there.
-fn best_tempo_among(
+pub(crate) fn best_tempo_among(
     student: &Profile<'_>,
     template: &Profile<'_>,
     edge: Edge,
@@ -248,18 +248,6 @@ fn best_tempo_among(
             template_cost(student, template, edge, offset as f64, t).map(|c| (offset, t, c))
         })
         .min_by(|a, b| a.2.total_cmp(&b.2))
-}
-
-/// The movement profile's cost at one offset (frames), at the best of the tempos
-/// around the furi's; None where it could not be judged.
-pub(crate) fn cost_at(
-    student: &Profile<'_>,
-    template: &Profile<'_>,
-    edge: Edge,
-    search: Search,
-    offset: i64,
-) -> Option<f32> {
-    best_tempo_among(student, template, edge, search, offset).map(|(_, _, cost)| cost)
 }
 
 /// The window's offsets tried first, every `stride` from `first`, with their fits.

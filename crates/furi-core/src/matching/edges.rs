@@ -343,14 +343,9 @@ struct Undecided<'a> {
 fn placed_by_pose_if_undecided(
     student: &Student<'_>,
     of_edge: &TeacherEdge,
-    Undecided {
-        speeds,
-        template,
-        edge,
-        fit,
-        search,
-    }: Undecided<'_>,
+    undecided: Undecided<'_>,
 ) -> Placed {
+    let Undecided { fit, search, .. } = undecided;
     let by_profile = Placed {
         frame: fit.frame,
         placing: Placing::Profile(fit),
@@ -369,10 +364,13 @@ fn placed_by_pose_if_undecided(
         },
         dims: of_edge.pose.len(),
     };
+    let edge = undecided.edge;
     let as_well = |frame: &f64| {
-        boundary::cost_at(&speeds, &template, edge, search, frame.round() as i64).is_some_and(
-            |cost| f64::from(cost) <= (1.0 + trajectory::UNDECIDED_MARGIN) * f64::from(fit.cost),
-        )
+        let offset = frame.round() as i64;
+        boundary::best_tempo_among(&undecided.speeds, &undecided.template, edge, search, offset)
+            .is_some_and(|(_, _, cost)| {
+                f64::from(cost) <= (1.0 + trajectory::UNDECIDED_MARGIN) * f64::from(fit.cost)
+            })
     };
     match trajectory::place(&poses, edge, search).filter(as_well) {
         Some(frame) => Placed {

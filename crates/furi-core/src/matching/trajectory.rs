@@ -147,31 +147,42 @@ mod tests {
             .collect()
     }
 
+    fn along<'a>(student: &'a [f32], template: &'a [f32]) -> Poses<'a> {
+        Poses {
+            student: Profile {
+                series: Series::new(student, 1),
+                filled: &[],
+            },
+            template: Profile {
+                series: Series::new(template, 1),
+                filled: &[],
+            },
+            dims: 1,
+        }
+    }
+
+    fn around(guess: f64, tempo: f64, window: usize) -> Search {
+        Search {
+            guess,
+            tempo,
+            window,
+            rival_frames: 10.0,
+            rate: Hz(100.0),
+        }
+    }
+
     #[test]
     fn even_movement_is_placed_where_the_poses_match() {
         // The student is the teacher's movement from frame 0 at 0.8 of her speed;
         // the teacher's furi starts at her frame 120, the student's at 150.
         let student = even_movement(400, 0.0, 0.8);
         let template = even_movement(60, 120.0, 1.0);
-        let poses = Poses {
-            student: Profile {
-                series: Series::new(&student, 1),
-                filled: &[],
-            },
-            template: Profile {
-                series: Series::new(&template, 1),
-                filled: &[],
-            },
-            dims: 1,
-        };
-        let search = Search {
-            guess: 170.0,
-            tempo: 1.25,
-            window: 40,
-            rival_frames: 10.0,
-            rate: Hz(100.0),
-        };
-        let at = place(&poses, Edge::Start, search).unwrap();
+        let at = place(
+            &along(&student, &template),
+            Edge::Start,
+            around(170.0, 1.25, 40),
+        )
+        .unwrap();
         assert!((at - 150.0).abs() < 0.5, "{at}");
     }
 
@@ -182,25 +193,12 @@ mod tests {
             .map(|v| v + 0.3)
             .collect();
         let template = even_movement(60, 200.0, 1.0);
-        let poses = Poses {
-            student: Profile {
-                series: Series::new(&student, 1),
-                filled: &[],
-            },
-            template: Profile {
-                series: Series::new(&template, 1),
-                filled: &[],
-            },
-            dims: 1,
-        };
-        let search = Search {
-            guess: 190.0,
-            tempo: 1.0,
-            window: 30,
-            rival_frames: 10.0,
-            rate: Hz(100.0),
-        };
-        let at = place(&poses, Edge::Start, search).unwrap();
+        let at = place(
+            &along(&student, &template),
+            Edge::Start,
+            around(190.0, 1.0, 30),
+        )
+        .unwrap();
         assert!((at - 200.0).abs() < 0.5, "{at}");
     }
 }
