@@ -219,8 +219,8 @@ fn corpus_boundaries_stay_as_close_as_measured() {
     }
     assert!(cases.len() >= 3, "{} stories", cases.len());
     // Measured on this corpus: up to 0.09 s at 0.75, 0.05 s at 0.8, 0.12 s at 1.25
-    // and 0.18 s at 1.33 (the real-motion cuts, in slow movement; 0.75 s before the
-    // pose trajectory); turned and moved, within a frame.
+    // and 0.18 s at 1.33 (the real-motion cuts, in slow movement); turned and moved,
+    // within a frame.
     let bounds = Bounds {
         tempos: vec![(0.75, 0.15), (0.8, 0.1), (1.25, 0.2), (1.33, 0.25)],
         same: 0.0,
