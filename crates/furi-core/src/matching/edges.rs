@@ -1,6 +1,8 @@
 //! Both boundaries of one found furi, at the full rate: by the pass through the
 //! boundary pose where the student flows through it ([`super::pass`]), else by the
-//! movement profile ([`super::boundary`]), else where the first pass put them.
+//! movement profile ([`super::boundary`]) or, where it cannot tell two places apart,
+//! by the pose trajectory ([`super::trajectory`]), else where the first pass put
+//! them.
 
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{Around, PassRule, pass_through};
