@@ -40,9 +40,10 @@ pub struct Poses<'a> {
 /// student's poses and the teacher's, less their mean difference (a posture offset
 /// of another body or marker placement shifts every pose alike), over how far the
 /// teacher's poses spread about their mean (so 1 is as far off as the template's
-/// own movement). Samples filled over missing markers are left out; None if the
-/// template leaves the session or less than half of it was seen.
-fn misfit(poses: &Poses<'_>, edge: Edge, at: f64, tempo: f64) -> Option<f64> {
+/// own movement; `mean` is the template's mean pose, [`mean_pose`]). Samples
+/// filled over missing markers are left out; None if the template leaves the
+/// session or less than half of it was seen.
+fn misfit(poses: &Poses<'_>, mean: &[f64], edge: Edge, at: f64, tempo: f64) -> Option<f64> {
     let dims = poses.dims;
     let template = poses.template.series;
     let frames = template.frames();
@@ -51,12 +52,6 @@ fn misfit(poses: &Poses<'_>, edge: Edge, at: f64, tempo: f64) -> Option<f64> {
     } else {
         (1u64 << dims) - 1
     };
-    let mut mean = vec![0.0f64; dims];
-    for j in 0..frames {
-        for (m, t) in mean.iter_mut().zip(template.row(j)) {
-            *m += f64::from(*t) / frames as f64;
-        }
-    }
     // The student's poses less the teacher's, per template row seen; their mean is
     // a posture offset (another body, markers placed otherwise), not a misfit.
     let mut row = vec![0.0f32; poses.student.series.dims];
@@ -92,6 +87,19 @@ fn misfit(poses: &Poses<'_>, edge: Edge, at: f64, tempo: f64) -> Option<f64> {
     Some(miss / spread)
 }
 
+/// The template's mean pose over all its rows: the same at every offset tried.
+fn mean_pose(poses: &Poses<'_>) -> Vec<f64> {
+    let template = poses.template.series;
+    let frames = template.frames();
+    let mut mean = vec![0.0f64; poses.dims];
+    for j in 0..frames {
+        for (m, t) in mean.iter_mut().zip(template.row(j)) {
+            *m += f64::from(*t) / frames as f64;
+        }
+    }
+    mean
+}
+
 /// The boundary (session frames, fractional) where the teacher's poses fit the
 /// student's best: every offset within the window around the first pass's guess,
 /// each at the best of the tempos around the furi's, then a parabola between frames.
@@ -102,7 +110,8 @@ pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
     }
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
-    let at = |x: i64, tempo: f64| misfit(poses, edge, x as f64, tempo);
+    let mean = mean_pose(poses);
+    let at = |x: i64, tempo: f64| misfit(poses, &mean, edge, x as f64, tempo);
     let mut best: Option<(i64, f64, f64)> = None;
     for x in (centre - window).max(0)..=centre + window {
         for tempo in tempos_around(search.tempo) {
