@@ -87,8 +87,10 @@ pub fn boundary_certainty(fit: &BoundaryFit) -> f64 {
 pub struct Judgement {
     pub confidence: f64,
     /// Whether it is present at all: its own span's cost, within the tempo band, is
-    /// more likely a match than not. (The cost against the story's and the unseen
-    /// boundaries lower the confidence only: they doubt the span, not the furi.)
+    /// more likely a match than not (for a repeat, against the repeat's bar and with
+    /// its cost against the story's as well). Otherwise the cost against the story's
+    /// and the unseen boundaries lower the confidence only: they doubt the span, not
+    /// the furi.
     pub present: bool,
 }
 
