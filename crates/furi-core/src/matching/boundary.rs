@@ -158,31 +158,123 @@ fn template_cost(
     tempo: f64,
 ) -> Option<f32> {
     let dims = template.series.dims;
-    let mut row = vec![0.0f32; dims];
-    let (mut ss, mut tt, mut st) = (0.0f64, 0.0f64, 0.0f64);
-    let mut seen = 0usize;
     let frames = template.series.frames();
+    let n = student.series.frames();
+    let position = |j: usize| at + edge.inwards() * j as f64 * tempo;
+    let inside = |x: f64| (0.0..=(n - 1) as f64).contains(&x);
+    // The positions run one way, so the template is inside if both its ends are.
+    if n < 2 || frames == 0 || !inside(position(0)) || !inside(position(frames - 1)) {
+        return None;
+    }
+    let mut sums = CosineSums::default();
+    let mut seen = 0usize;
     for j in 0..frames {
-        let filled = sample(student, at + edge.inwards() * j as f64 * tempo, &mut row)?
-            | template.filled_at(j);
-        for (d, (s, t)) in row.iter().zip(template.series.row(j)).enumerate() {
-            if d < 64 && filled & (1 << d) != 0 {
-                continue;
-            }
-            let (s, t) = (f64::from(*s), f64::from(*t));
-            ss += s * s;
-            tt += t * t;
-            st += s * t;
-            seen += 1;
-        }
+        let x = position(j);
+        let i = (x.floor() as usize).min(n - 2);
+        let student_at = Between {
+            before: student.series.row(i),
+            after: student.series.row(i + 1),
+            weight: (x - i as f64) as f32,
+        };
+        let filled = student.filled_at(i) | student.filled_at(i + 1) | template.filled_at(j);
+        seen += sums.add(student_at, template.series.row(j), filled);
     }
     if seen * 2 < frames * dims {
         return None;
     }
+    let (ss, tt, st) = sums.totals();
     if ss <= f64::EPSILON || tt <= f64::EPSILON {
         return Some(1.0);
     }
     Some((1.0 - st.max(0.0).powi(2) / (ss * tt)) as f32)
+}
+
+/// A feature row between two frames, linearly interpolated.
+#[derive(Clone, Copy)]
+struct Between<'a> {
+    before: &'a [f32],
+    after: &'a [f32],
+    /// 0 at `before`, 1 at `after`.
+    weight: f32,
+}
+
+/// Lanes of [`CosineSums`]: a feature row is summed this many dimensions at a time,
+/// each lane on its own, so that the compiler keeps them in vector registers (the
+/// fit is most of the boundary placement's time).
+const SUM_LANES: usize = 8;
+
+/// The sums of squares and products of student and template samples, per lane.
+#[derive(Default)]
+struct CosineSums {
+    ss: [f64; SUM_LANES],
+    tt: [f64; SUM_LANES],
+    st: [f64; SUM_LANES],
+}
+
+impl CosineSums {
+    /// Adds the student's row and the template's, leaving out the dimensions marked
+    /// filled (bit d, for the first 64); returns how many dimensions it added.
+    fn add(&mut self, s: Between<'_>, t: &[f32], filled: u64) -> usize {
+        if filled != 0 {
+            return self.add_seen(s, t, filled);
+        }
+        let (a, b, t_lanes) = (
+            s.before.chunks_exact(SUM_LANES),
+            s.after.chunks_exact(SUM_LANES),
+            t.chunks_exact(SUM_LANES),
+        );
+        let rest = a.remainder().len();
+        for ((a, b), t) in a.zip(b).zip(t_lanes) {
+            let s: [f64; SUM_LANES] =
+                std::array::from_fn(|l| f64::from(a[l] + (b[l] - a[l]) * s.weight));
+            let t: [f64; SUM_LANES] = std::array::from_fn(|l| f64::from(t[l]));
+            for l in 0..SUM_LANES {
+                self.ss[l] += s[l] * s[l];
+            }
+            for l in 0..SUM_LANES {
+                self.tt[l] += t[l] * t[l];
+            }
+            for l in 0..SUM_LANES {
+                self.st[l] += s[l] * t[l];
+            }
+        }
+        let first_rest = t.len() - rest;
+        for d in first_rest..t.len() {
+            self.push(d % SUM_LANES, s.at(d), t[d]);
+        }
+        t.len()
+    }
+
+    fn add_seen(&mut self, s: Between<'_>, t: &[f32], filled: u64) -> usize {
+        let mut seen = 0;
+        for (d, t) in t.iter().enumerate() {
+            if d < 64 && filled & (1 << d) != 0 {
+                continue;
+            }
+            self.push(d % SUM_LANES, s.at(d), *t);
+            seen += 1;
+        }
+        seen
+    }
+
+    fn push(&mut self, lane: usize, s: f32, t: f32) {
+        let (s, t) = (f64::from(s), f64::from(t));
+        self.ss[lane] += s * s;
+        self.tt[lane] += t * t;
+        self.st[lane] += s * t;
+    }
+
+    fn totals(&self) -> (f64, f64, f64) {
+        let total = |lanes: &[f64; SUM_LANES]| lanes.iter().sum::<f64>();
+        (total(&self.ss), total(&self.tt), total(&self.st))
+    }
+}
+
+impl Between<'_> {
+    fn at(&self, d: usize) -> f32 {
+        let (p, q) = (self.before[d], self.after[d]);
+        p + (q - p) * self.weight
+    }
 }
 
 /// The vertex of the parabola through (-1, a), (0, b), (1, c), within half a step.
