@@ -310,50 +310,40 @@ pub(crate) fn speeds(features: &Features, set: &FeatureSet) -> Features {
     let extra = dims - parts * 3;
     let out_dims = parts + extra;
     let k = ((SPEED_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
-    let mut data = Vec::with_capacity(n * out_dims);
-    let mut filled = Vec::new();
-    let mut slope = vec![0.0f64; parts * 3];
-    for i in 0..n {
-        let (a, b) = (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
-        // The least-squares slope over the window: far less noisy than the difference
-        // of its two ends.
-        let centre = (a + b) as f64 / 2.0;
-        let mut norm = 0.0f64;
-        slope.iter_mut().for_each(|v| *v = 0.0);
-        for f in a..=b {
-            let w = f as f64 - centre;
-            norm += w * w;
-            for (v, x) in slope.iter_mut().zip(&features.row(f)[..parts * 3]) {
-                *v += w * f64::from(*x);
-            }
-        }
-        let scale = if norm > 0.0 {
-            features.rate.0 / norm
-        } else {
-            0.0
-        };
-        for p in 0..parts {
-            let d: f64 = (0..3).map(|c| (slope[p * 3 + c] * scale).powi(2)).sum();
-            data.push(d.sqrt() as f32);
-        }
-        data.extend_from_slice(&features.row(i)[parts * 3..]);
-        if !features.filled.is_empty() {
-            // A part's speed is unknown if any of its samples in the window was filled.
-            let window = (a..=b).fold(0u64, |m, f| m | features.filled_at(f));
-            let mut mask = 0u64;
-            for p in 0..parts {
-                if window & (0b111 << (p * 3)) != 0 {
-                    mask |= 1 << p;
+    let window = |i: usize| (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
+    let mut data = vec![0.0f32; n * out_dims];
+    // Frames are independent: on every core.
+    data.par_chunks_exact_mut(out_dims.max(1))
+        .enumerate()
+        .for_each(|(i, row)| {
+            let (a, b) = window(i);
+            part_speeds(features, parts, (a, b), &mut row[..parts]);
+            row[parts..].copy_from_slice(&features.row(i)[parts * 3..]);
+        });
+    let filled = if features.filled.is_empty() {
+        Vec::new()
+    } else {
+        (0..n)
+            .map(|i| {
+                // A part's speed is unknown if any of its samples in the window was
+                // filled.
+                let (a, b) = window(i);
+                let window = (a..=b).fold(0u64, |m, f| m | features.filled_at(f));
+                let mut mask = 0u64;
+                for p in 0..parts {
+                    if window & (0b111 << (p * 3)) != 0 {
+                        mask |= 1 << p;
+                    }
                 }
-            }
-            for e in 0..extra {
-                if features.filled_at(i) & (1 << (parts * 3 + e)) != 0 {
-                    mask |= 1 << (parts + e);
+                for e in 0..extra {
+                    if features.filled_at(i) & (1 << (parts * 3 + e)) != 0 {
+                        mask |= 1 << (parts + e);
+                    }
                 }
-            }
-            filled.push(mask);
-        }
-    }
+                mask
+            })
+            .collect()
+    };
     Features {
         rate: features.rate,
         dims: out_dims,
@@ -361,6 +351,34 @@ pub(crate) fn speeds(features: &Features, set: &FeatureSet) -> Features {
         filled,
     }
 }
+
+/// The speed of each part over the frames `a..=b` into `out`: the least-squares
+/// slope over the window, far less noisy than the difference of its two ends.
+fn part_speeds(features: &Features, parts: usize, (a, b): (usize, usize), out: &mut [f32]) {
+    let centre = (a + b) as f64 / 2.0;
+    let mut norm = 0.0f64;
+    let mut slope = [0.0f64; MAX_SPEED_DIMS];
+    let slope = &mut slope[..parts * 3];
+    for f in a..=b {
+        let w = f as f64 - centre;
+        norm += w * w;
+        for (v, x) in slope.iter_mut().zip(&features.row(f)[..parts * 3]) {
+            *v += w * f64::from(*x);
+        }
+    }
+    let scale = if norm > 0.0 {
+        features.rate.0 / norm
+    } else {
+        0.0
+    };
+    for (p, o) in out.iter_mut().enumerate() {
+        let d: f64 = (0..3).map(|c| (slope[p * 3 + c] * scale).powi(2)).sum();
+        *o = d.sqrt() as f32;
+    }
+}
+
+/// The most pose dimensions a feature set has (three for each of its parts).
+const MAX_SPEED_DIMS: usize = 3 * PARTS.len();
 
 /// The mean of the first `frames` rows (the standing pose, at the start of every
 /// recording).
@@ -434,8 +452,9 @@ fn body_motion_rates(body: &BodyMotion, range: std::ops::Range<usize>) -> [Vec<f
     let n = range.len();
     let height = body_height_mm(body).max(1.0);
     let transforms: Vec<_> = body.transforms().skip(range.start).take(n).collect();
+    // Frames are independent: on every core.
     let heading: Vec<Option<f32>> = transforms
-        .iter()
+        .par_iter()
         .map(|t| {
             t.map(|t| {
                 // Row 2 of the rotation is the body's front in device coordinates.
@@ -445,31 +464,33 @@ fn body_motion_rates(body: &BodyMotion, range: std::ops::Range<usize>) -> [Vec<f
         })
         .collect();
     let origin: Vec<Option<Vec3>> = transforms
-        .iter()
+        .par_iter()
         .map(|t| t.map(|t| Vec3::from(t.0.inverse().translation)))
         .collect();
     let k = ((DERIVATIVE_HALF_WINDOW_S * body.rate.0).round() as usize).max(1);
-    let mut yaw = vec![f32::NAN; n];
-    let mut vx = vec![f32::NAN; n];
-    let mut vz = vec![f32::NAN; n];
-    for i in 0..n {
-        let (a, b) = (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
-        if b <= a {
-            continue;
-        }
-        let dt = ((b - a) as f64 / body.rate.0) as f32;
-        if let (Some(h0), Some(h1)) = (heading[a], heading[b]) {
-            let dh = (h1 - h0 + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
-                - std::f32::consts::PI;
-            yaw[i] = dh / dt;
-        }
-        if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], transforms[i]) {
-            let v = Vec3::from(t.0.matrix3 * glam::Vec3A::from((o1 - o0) / dt)) / height;
-            vx[i] = v.x;
-            vz[i] = v.z;
-        }
-    }
-    [yaw, vx, vz]
+    let rates: Vec<[f32; 3]> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut rates = [f32::NAN; 3];
+            let (a, b) = (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
+            if b <= a {
+                return rates;
+            }
+            let dt = ((b - a) as f64 / body.rate.0) as f32;
+            if let (Some(h0), Some(h1)) = (heading[a], heading[b]) {
+                let dh = (h1 - h0 + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+                    - std::f32::consts::PI;
+                rates[0] = dh / dt;
+            }
+            if let (Some(o0), Some(o1), Some(t)) = (origin[a], origin[b], transforms[i]) {
+                let v = Vec3::from(t.0.matrix3 * glam::Vec3A::from((o1 - o0) / dt)) / height;
+                rates[1] = v.x;
+                rates[2] = v.z;
+            }
+            rates
+        })
+        .collect();
+    [0, 1, 2].map(|c| rates.iter().map(|r| r[c]).collect())
 }
 
 /// The dancer's size: the median distance from the waist centroid to the head top,
@@ -484,8 +505,8 @@ pub(crate) fn body_height_mm(body: &BodyMotion) -> f32 {
     if d.is_empty() {
         return 1000.0;
     }
-    d.sort_by(f32::total_cmp);
-    d[d.len() / 2]
+    let mid = d.len() / 2;
+    *d.select_nth_unstable_by(mid, f32::total_cmp).1
 }
 
 /// Activity is measured over this much time either side: long enough to average

@@ -14,7 +14,7 @@
 use crate::error::AnalysisError;
 use crate::read::marker_set::{ResolvedMarkerSet, Role, RoleTrajectories};
 use crate::recording::{Axis, Recording, UpAxis};
-use crate::units::FrameSpan;
+use crate::units::{Frame, FrameSpan};
 use glam::Vec3;
 use std::fmt;
 
@@ -105,6 +105,12 @@ pub fn detect_up(
     set: &ResolvedMarkerSet,
     standing: FrameSpan,
 ) -> Result<UpEstimate, AnalysisError> {
+    // The standing pose usually tells: the whole recording is extracted only if not.
+    let standing_roles = set.extract_frames(recording, standing.start.0..standing.end.0);
+    if mean_head_rise(&standing_roles.points).is_some() {
+        let whole = FrameSpan::new(Frame(0), Frame(standing_roles.frame_count()));
+        return detect_up_from_roles(&standing_roles, whole);
+    }
     detect_up_from_roles(&set.extract(recording), standing)
 }
 

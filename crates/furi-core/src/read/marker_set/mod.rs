@@ -395,23 +395,37 @@ impl ResolvedMarkerSet {
 
     /// The role positions of a whole recording.
     pub fn extract(&self, recording: &Recording) -> RoleTrajectories {
-        let frames = recording.frame_count();
-        let mut points = Vec::with_capacity(frames);
-        for f in 0..frames {
-            let markers = recording.frame_points(Frame(f));
-            let mut row = [Vec3::NAN; Role::COUNT];
-            for (slot, idx) in row.iter_mut().zip(&self.indices) {
-                if !idx.is_empty() {
-                    let sum: Vec3 = idx.iter().map(|&i| markers[i]).sum();
-                    *slot = sum / idx.len() as f32;
-                }
-            }
-            points.push(row);
-        }
+        self.extract_frames(recording, 0..recording.frame_count())
+    }
+
+    /// The role positions of the frames in `range` of a recording (frames are
+    /// independent: on every core).
+    pub fn extract_frames(
+        &self,
+        recording: &Recording,
+        range: std::ops::Range<usize>,
+    ) -> RoleTrajectories {
+        use rayon::prelude::*;
+        let range = range.start.min(recording.frame_count())..range.end.min(recording.frame_count());
+        let points = range
+            .into_par_iter()
+            .map(|f| self.roles_at(recording.frame_points(Frame(f))))
+            .collect();
         RoleTrajectories {
             rate: recording.rate(),
             points,
         }
+    }
+
+    fn roles_at(&self, markers: &[Vec3]) -> [Vec3; Role::COUNT] {
+        let mut row = [Vec3::NAN; Role::COUNT];
+        for (slot, idx) in row.iter_mut().zip(&self.indices) {
+            if !idx.is_empty() {
+                let sum: Vec3 = idx.iter().map(|&i| markers[i]).sum();
+                *slot = sum / idx.len() as f32;
+            }
+        }
+        row
     }
 }
 
