@@ -25,6 +25,7 @@
 //! whose surroundings were not seen stays where the first pass put it.
 
 use super::kernel::Series;
+use rayon::prelude::*;
 use crate::units::{Hz, Seconds};
 
 /// Which end of the furi is placed.
@@ -363,8 +364,10 @@ fn coarse_grid(
         .floor() as i64)
         .max(1);
     let first = (centre - window).max(0);
-    let grid = (first..=centre + window)
-        .step_by(stride as usize)
+    // The offsets are independent: on every core.
+    let offsets: Vec<i64> = (first..=centre + window).step_by(stride as usize).collect();
+    let grid = offsets
+        .into_par_iter()
         .map(|x| (x, best_tempo_among(student, template, edge, search, x)))
         .collect();
     Coarse {

@@ -396,8 +396,10 @@ pub fn place(
     let window = (rate.0 * WINDOW_S)
         .max(WINDOW_SHARE * (end - start) as f64)
         .round() as usize;
-    let s = place_edge(student, teacher, Edge::Start, start, tempo, window);
-    let e = place_edge(student, teacher, Edge::End, end, tempo, window);
+    let (s, e) = rayon::join(
+        || place_edge(student, teacher, Edge::Start, start, tempo, window),
+        || place_edge(student, teacher, Edge::End, end, tempo, window),
+    );
     if e.frame > s.frame {
         (s, e)
     } else {
