@@ -171,7 +171,8 @@ fn template_cost(
     let mut seen = 0usize;
     for j in 0..frames {
         let x = position(j);
-        let i = (x.floor() as usize).min(n - 2);
+        // x >= 0 here, where truncation is floor (and no call into libm).
+        let i = (x as usize).min(n - 2);
         let student_at = Between {
             before: student.series.row(i),
             after: student.series.row(i + 1),
