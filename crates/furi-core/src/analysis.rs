@@ -1,6 +1,8 @@
 //! The whole analysis of one session against one story, from file to report.
 
 use crate::body::features::{self, FeatureSet, Features};
+use crate::body::holds::{Hold, HoldParams};
+use crate::compare::ma::Side;
 use crate::compare::{against_teacher, band};
 use crate::error::{AnalysisError, Error};
 use crate::matching::{
@@ -24,6 +26,8 @@ struct Matched<'a> {
     features: Features,
     /// What the boundaries are placed by, at the session's full rate.
     edges: edges::Teacher,
+    /// The holds of the teacher's furi (as [`teacher_side`] finds them).
+    teacher_holds: Vec<Hold>,
     /// Index into the session feature sets computed.
     session_features: usize,
 }
@@ -267,7 +271,7 @@ fn match_reference<'a>(
     if at_session_rate > 2.0 * n as f64 + 1.0 {
         return Err(too_short());
     }
-    let (full, edges) = teacher_features(reference, &sf.set, rate, options);
+    let (own, full) = teacher_features(reference, &sf.set, rate);
     let ref_features = full.decimated(factor);
     if ref_features.frames() < 2 {
         return Err(Error::config(
@@ -287,6 +291,43 @@ fn match_reference<'a>(
             reference.duration().0
         )
     });
+    // The teacher's edges and holds do not wait for the search: with three furi on
+    // two cores, they fill the core the third search leaves idle.
+    let ((ends, reference_frames), (edges, teacher_holds)) = rayon::join(
+        || search_session(reference, &ref_features, sf, rate, factor),
+        || {
+            rayon::join(
+                || teacher_edges(reference, &own, &full, &sf.set, rate, options),
+                || teacher_side(reference, options).holds(&HoldParams::default()),
+            )
+        },
+    );
+    let chance = placement::chance_level(&ends);
+    let matched = Matched {
+        reference,
+        candidates: placement::Candidates {
+            ends,
+            reference_frames,
+            chance,
+        },
+        features: ref_features,
+        edges,
+        teacher_holds,
+        session_features,
+    };
+    Ok((matched, warning))
+}
+
+/// The subsequence matches of the teacher's furi (its features at the matching
+/// rate, or the barycenter of its takes) over the whole session, and the frames of
+/// what was matched.
+fn search_session(
+    reference: &Reference,
+    ref_features: &Features,
+    sf: &SessionFeatures,
+    rate: Hz,
+    factor: usize,
+) -> (Vec<matching::EndMatch>, usize) {
     // With several takes matched by their barycenter, the furi is found by it; the
     // boundaries and the comparison stay on the first take.
     let barycenter = reference
@@ -295,62 +336,83 @@ fn match_reference<'a>(
         .filter(|b| b.0 == sf.set)
         .map(|b| b.1.resampled(rate).decimated(factor))
         .filter(|b| b.frames() >= 2 && b.dims == ref_features.dims);
-    let found_by = barycenter.as_ref().unwrap_or(&ref_features);
+    let found_by = barycenter.as_ref().unwrap_or(ref_features);
     let kernel_ref = KernelReference::new(found_by.series());
-    let ends = matching::subsequence(&kernel_ref, sf.features.series());
-    let chance = placement::chance_level(&ends);
-    let matched = Matched {
-        reference,
-        candidates: placement::Candidates {
-            ends,
-            reference_frames: found_by.frames(),
-            chance,
-        },
-        features: ref_features,
-        edges,
-        session_features,
-    };
-    Ok((matched, warning))
+    (
+        matching::subsequence(&kernel_ref, sf.features.series()),
+        found_by.frames(),
+    )
 }
 
-/// The teacher's furi features at the session's `rate`, from its exact start to its
-/// exact end, computed from the furi's own frames only (the held pose around it, or
-/// the other side of a splice, is not the furi); and what its boundaries are placed by.
-fn teacher_features(
-    reference: &Reference,
-    set: &FeatureSet,
-    rate: Hz,
-    options: &Options,
-) -> (Features, edges::Teacher) {
-    let body = &reference.prepared.body;
-    let own = features::compute_range(body, set, reference.span.range());
-    let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
-    let standing_features = features::compute_range(body, set, 0..standing_frames);
-    let own_speeds = features::speeds(&own, set);
+/// The teacher's furi features computed from the furi's own frames only (the held
+/// pose around it, or the other side of a splice, is not the furi), and those at the
+/// session's `rate` from its exact start to its exact end.
+fn teacher_features(reference: &Reference, set: &FeatureSet, rate: Hz) -> (Features, Features) {
+    let own = features::compute_range(&reference.prepared.body, set, reference.span.range());
+    let full = own.sampled_at(rate, teacher_frames(reference, rate).forwards());
+    (own, full)
+}
+
+/// The teacher's exact span in her own frames, at the session's rate.
+struct TeacherFrames {
+    first: f64,
+    last: f64,
+    step: f64,
+    frames: usize,
+}
+
+impl TeacherFrames {
+    fn forwards(&self) -> impl Iterator<Item = f64> + '_ {
+        (0..self.frames).map(|f| self.first + f as f64 * self.step)
+    }
+
+    fn backwards(&self) -> impl Iterator<Item = f64> + '_ {
+        (0..self.frames).map(|f| self.last - f as f64 * self.step)
+    }
+}
+
+fn teacher_frames(reference: &Reference, rate: Hz) -> TeacherFrames {
     let teacher_rate = reference.rate().0;
     let first = reference.start().0 * teacher_rate - reference.span.start.0 as f64;
     let last = reference.end().0 * teacher_rate - reference.span.start.0 as f64;
     let step = teacher_rate / rate.0;
     let frames = ((last - first) / step + 1e-9).floor().max(0.0) as usize + 1;
-    let forwards = || (0..frames).map(|f| first + f as f64 * step);
-    let backwards = || (0..frames).map(|f| last - f as f64 * step);
-    let full = own.sampled_at(rate, forwards());
+    TeacherFrames {
+        first,
+        last,
+        step,
+        frames,
+    }
+}
+
+/// What the teacher's boundaries are placed by, from her furi's own features `own`
+/// and those at the session's rate, `full`.
+fn teacher_edges(
+    reference: &Reference,
+    own: &Features,
+    full: &Features,
+    set: &FeatureSet,
+    rate: Hz,
+    options: &Options,
+) -> edges::Teacher {
+    let body = &reference.prepared.body;
+    let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
+    let standing_features = features::compute_range(body, set, 0..standing_frames);
+    let own_speeds = features::speeds(own, set);
+    let frames = teacher_frames(reference, rate);
     let parts = set.parts();
-    let start = edges::TeacherEdge::new(&full, &own_speeds.sampled_at(rate, forwards()), parts);
+    let start = edges::TeacherEdge::new(full, &own_speeds.sampled_at(rate, frames.forwards()), parts);
     let end = edges::TeacherEdge::new(
-        &own.sampled_at(rate, backwards()),
-        &own_speeds.sampled_at(rate, backwards()),
+        &own.sampled_at(rate, frames.backwards()),
+        &own_speeds.sampled_at(rate, frames.backwards()),
         parts,
     );
     let standing = features::mean_of_first(&standing_features, standing_frames);
-    (
-        full,
-        edges::Teacher {
-            start,
-            end,
-            standing,
-        },
-    )
+    edges::Teacher {
+        start,
+        end,
+        standing,
+    }
 }
 
 /// A found furi's span at the full rate: its boundaries, how each was placed, the
@@ -688,7 +750,7 @@ fn present_result(
         angle_quality: samples.shares(&session.angles),
         score_unweighted: Some(unweighted),
     };
-    let ma = furi_ma(session, reference, (start_f, end_f), &path, options);
+    let ma = furi_ma(session, m, (start_f, end_f), &path, options);
     FuriResult {
         name: reference.name.clone(),
         present: true,
@@ -727,12 +789,11 @@ fn present_result(
 /// (fractional).
 fn furi_ma(
     session: &PreparedRecording,
-    reference: &Reference,
+    m: &Matched,
     (start, end): (f64, f64),
     path: &against_teacher::FramePath,
     options: &Options,
 ) -> report::ma::FuriMa {
-    use crate::compare::ma::{Side, of_furi};
     let rate = session.body.rate;
     let student = Side {
         body: &session.body,
@@ -741,19 +802,24 @@ fn furi_ma(
         span: (Seconds(start / rate.0), Seconds(end / rate.0)),
         standing: session.body.rate.frames_in(options.standing),
     };
-    let teacher = Side {
+    crate::compare::ma::of_furi(
+        &student,
+        &teacher_side(m.reference, options),
+        &m.teacher_holds,
+        path,
+        &HoldParams::default(),
+    )
+}
+
+/// The teacher's furi as one side of the ma.
+fn teacher_side<'a>(reference: &'a Reference, options: &Options) -> Side<'a> {
+    Side {
         body: &reference.prepared.body,
         first: reference.span.start.0,
         last: reference.span.end.0.saturating_sub(1),
         span: reference.exact,
         standing: reference.rate().frames_in(options.standing),
-    };
-    of_furi(
-        &student,
-        &teacher,
-        path,
-        &crate::body::holds::HoldParams::default(),
-    )
+    }
 }
 
 fn build_report(

@@ -39,12 +39,19 @@ impl Side<'_> {
     }
 }
 
-/// The ma of a furi found at `student` against the teacher's furi at `teacher`, with
-/// the warping path (session frame, teacher file frame) between them.
-pub fn of_furi(student: &Side, teacher: &Side, path: &FramePath, params: &HoldParams) -> FuriMa {
-    let (s_holds, t_holds) = (student.holds(params), teacher.holds(params));
+/// The ma of a furi found at `student` against the teacher's furi at `teacher`
+/// (whose holds, by [`Side::holds`], are `t_holds`: the same for every furi found),
+/// with the warping path (session frame, teacher file frame) between them.
+pub fn of_furi(
+    student: &Side,
+    teacher: &Side,
+    t_holds: &[Hold],
+    path: &FramePath,
+    params: &HoldParams,
+) -> FuriMa {
+    let s_holds = student.holds(params);
     let map = |t: Seconds| student_time_at(path, t, teacher.body.rate, student.body.rate);
-    let (pairs, skipped, added) = pair_holds(&t_holds, &s_holds, &map);
+    let (pairs, skipped, added) = pair_holds(t_holds, &s_holds, &map);
     FuriMa {
         holds: pairs
             .iter()
@@ -61,7 +68,7 @@ pub fn of_furi(student: &Side, teacher: &Side, path: &FramePath, params: &HoldPa
         skipped_holds: skipped.iter().map(span_of).collect(),
         added_holds: added.iter().map(span_of).collect(),
         moving_share: moving_share(&s_holds, student.span),
-        teacher_moving_share: moving_share(&t_holds, teacher.span),
+        teacher_moving_share: moving_share(t_holds, teacher.span),
         tempo_parts_pct: tempo_parts(teacher.span, student.span, &map),
     }
 }

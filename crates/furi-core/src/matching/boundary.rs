@@ -230,19 +230,19 @@ impl CosineSums {
             let s: [f64; SUM_LANES] =
                 std::array::from_fn(|l| f64::from(a[l] + (b[l] - a[l]) * s.weight));
             let t: [f64; SUM_LANES] = std::array::from_fn(|l| f64::from(t[l]));
-            for l in 0..SUM_LANES {
-                self.ss[l] += s[l] * s[l];
+            for (sum, s) in self.ss.iter_mut().zip(&s) {
+                *sum += s * s;
             }
-            for l in 0..SUM_LANES {
-                self.tt[l] += t[l] * t[l];
+            for (sum, t) in self.tt.iter_mut().zip(&t) {
+                *sum += t * t;
             }
-            for l in 0..SUM_LANES {
-                self.st[l] += s[l] * t[l];
+            for ((sum, s), t) in self.st.iter_mut().zip(&s).zip(&t) {
+                *sum += s * t;
             }
         }
         let first_rest = t.len() - rest;
-        for d in first_rest..t.len() {
-            self.push(d % SUM_LANES, s.at(d), t[d]);
+        for (d, t) in t.iter().enumerate().skip(first_rest) {
+            self.push(d % SUM_LANES, s.at(d), *t);
         }
         t.len()
     }
