@@ -158,6 +158,37 @@ fn template_cost(
     at: f64,
     tempo: f64,
 ) -> Option<f32> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked on the line above.
+        return unsafe { template_cost_avx2(student, template, edge, at, tempo) };
+    }
+    template_cost_here(student, template, edge, at, tempo)
+}
+
+/// [`template_cost`] compiled for AVX2, whose vectors hold four of the sums' f64
+/// where the baseline's hold two. The same operations in the same order (no fused
+/// multiply-add: it is not enabled), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn template_cost_avx2(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    at: f64,
+    tempo: f64,
+) -> Option<f32> {
+    template_cost_here(student, template, edge, at, tempo)
+}
+
+#[inline(always)]
+fn template_cost_here(
+    student: &Profile<'_>,
+    template: &Profile<'_>,
+    edge: Edge,
+    at: f64,
+    tempo: f64,
+) -> Option<f32> {
     let dims = template.series.dims;
     let frames = template.series.frames();
     let n = student.series.frames();
@@ -216,6 +247,7 @@ struct CosineSums {
 impl CosineSums {
     /// Adds the student's row and the template's, leaving out the dimensions marked
     /// filled (bit d, for the first 64); returns how many dimensions it added.
+    #[inline(always)]
     fn add(&mut self, s: Between<'_>, t: &[f32], filled: u64) -> usize {
         if filled != 0 {
             return self.add_seen(s, t, filled);
