@@ -68,12 +68,73 @@ impl Parts {
 /// [`parse_f64_prefix`] up to the division.
 #[inline(always)]
 pub(crate) fn parse_parts_prefix(bytes: &[u8]) -> Option<(Parts, usize)> {
+    if bytes.len() >= WORD_BYTES
+        && let Some(parsed) = parse_word(bytes)
+    {
+        return Some(parsed);
+    }
     if bytes.len() >= SWAR_BYTES
         && let Some(parsed) = parse_swar(bytes)
     {
         return Some(parsed);
     }
     parse_scalar(bytes)
+}
+
+/// What [`parse_word`] reads: a sign and one 8-byte word.
+const WORD_BYTES: usize = 9;
+
+/// The short decimal of most marker files (`1632.3`, `-62.8`): a number whose
+/// digits, point and the byte after it fit in one 8-byte word after the sign,
+/// found with one exact test of every byte of the word and converted with the point
+/// taken out, in one multiplication; `None` for anything else.
+#[inline(always)]
+fn parse_word(bytes: &[u8]) -> Option<(Parts, usize)> {
+    let negative = bytes[0] == b'-';
+    let start = usize::from(negative);
+    let word = u64::from_le_bytes(bytes[start..start + 8].try_into().ok()?);
+    let others = non_digits(word);
+    let point = (others.trailing_zeros() / 8) as usize;
+    if point == 0 || point == 8 {
+        return None;
+    }
+    if (word >> (8 * point)) as u8 != b'.' {
+        let parts = Parts {
+            mantissa: digits_value(word, point),
+            decimals: 0,
+            negative,
+        };
+        return Some((parts, start + point));
+    }
+    if point == 7 {
+        // The fraction starts past the word.
+        return None;
+    }
+    let after_point = others & !((1u64 << (8 * point + 8)) - 1);
+    let end = (after_point.trailing_zeros() / 8) as usize;
+    if after_point == 0 || end == point + 1 {
+        return None;
+    }
+    // The digits after the point move down a byte, over it.
+    let below = (1u64 << (8 * point)) - 1;
+    let digits = (word & below) | ((word >> 8) & !below);
+    let parts = Parts {
+        mantissa: digits_value(digits, end - 1),
+        decimals: (end - point - 1) as u8,
+        negative,
+    };
+    Some((parts, start + end))
+}
+
+/// The high bit of every byte of `word` that is no ASCII digit, exactly (no carry
+/// crosses a byte: the seven low bits are tested apart from the high one).
+#[inline(always)]
+fn non_digits(word: u64) -> u64 {
+    const LOW: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    let x = word ^ 0x3030_3030_3030_3030;
+    // A digit leaves 0..=9 here, which stays below 0x80 when 0x76 is added.
+    (((x & LOW).wrapping_add(0x7676_7676_7676_7676)) | x) & HIGH
 }
 
 /// What [`parse_swar`] may read: a sign, 8 bytes of integer part, the point and 8
@@ -289,6 +350,15 @@ mod tests {
                 String::from_utf8_lossy(&text)
             );
         }
+        // One word: the point's place, a fraction past the word, no fraction.
+        let word = |text: &[u8]| parse_word(text).map(|(p, n)| (p.value(), n));
+        assert_eq!(word(b"-1632.3,12"), Some((-1632.3, 7)));
+        assert_eq!(word(b"12345.6,12"), Some((12345.6, 7)));
+        assert_eq!(word(b"123456.7,1"), None);
+        assert_eq!(word(b"1234567.5,"), None);
+        assert_eq!(word(b"12.,45678,"), None);
+        assert_eq!(word(b"0.008333,1"), None);
+        assert_eq!(word(b"42,5678901"), Some((42.0, 2)));
         assert_eq!(digit_run(u64::from_le_bytes(*b"1234.5,x")), 4);
         assert_eq!(digits_value(u64::from_le_bytes(*b"1234.5,x"), 4), 1234);
         assert_eq!(digits_value(u64::from_le_bytes(*b"9876543,"), 7), 9_876_543);
