@@ -113,19 +113,24 @@ fn rms_speed(window: &[[Vec3; Role::COUNT]], rate: Hz) -> f64 {
     if norm <= 0.0 {
         return f64::NAN;
     }
+    // Every role's weighted sum, each summed over the frames in order. A sum of
+    // finite f32 values times weights this small is finite in f64, and a NaN or an
+    // infinity in the window leaves it NaN or infinite: so a role whose sum is not
+    // finite had a gap in the window.
+    let mut sums = [glam::DVec3::ZERO; Role::COUNT];
+    for (f, roles) in window.iter().enumerate() {
+        let w = f as f64 - centre;
+        for (sum, p) in sums.iter_mut().zip(roles) {
+            *sum += p.as_dvec3() * w;
+        }
+    }
     let mut sum = 0.0;
     let mut roles = 0usize;
-    for r in 0..Role::COUNT {
-        if window.iter().any(|w| !w[r].is_finite()) {
+    for weighted in &sums {
+        if !weighted.is_finite() {
             continue;
         }
-        let slope = window
-            .iter()
-            .enumerate()
-            .fold(glam::DVec3::ZERO, |s, (f, w)| {
-                s + w[r].as_dvec3() * (f as f64 - centre)
-            })
-            * (rate.0 / norm);
+        let slope = *weighted * (rate.0 / norm);
         sum += slope.length_squared();
         roles += 1;
     }
