@@ -401,7 +401,8 @@ fn teacher_edges(
     let own_speeds = features::speeds(own, set);
     let frames = teacher_frames(reference, rate);
     let parts = set.parts();
-    let start = edges::TeacherEdge::new(full, &own_speeds.sampled_at(rate, frames.forwards()), parts);
+    let start =
+        edges::TeacherEdge::new(full, &own_speeds.sampled_at(rate, frames.forwards()), parts);
     let end = edges::TeacherEdge::new(
         &own.sampled_at(rate, frames.backwards()),
         &own_speeds.sampled_at(rate, frames.backwards()),

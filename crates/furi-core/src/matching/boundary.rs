@@ -25,8 +25,8 @@
 //! whose surroundings were not seen stays where the first pass put it.
 
 use super::kernel::Series;
-use rayon::prelude::*;
 use crate::units::{Hz, Seconds};
+use rayon::prelude::*;
 
 /// Which end of the furi is placed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

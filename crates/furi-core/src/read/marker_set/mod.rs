@@ -406,7 +406,8 @@ impl ResolvedMarkerSet {
         range: std::ops::Range<usize>,
     ) -> RoleTrajectories {
         use rayon::prelude::*;
-        let range = range.start.min(recording.frame_count())..range.end.min(recording.frame_count());
+        let range =
+            range.start.min(recording.frame_count())..range.end.min(recording.frame_count());
         let points = range
             .into_par_iter()
             .map(|f| self.roles_at(recording.frame_points(Frame(f))))
