@@ -88,12 +88,13 @@ fn parse_piece(
 ) -> Result<(usize, ()), Unusual> {
     let mut rows = 0;
     let mut cells = vec![Parts::default(); 1 + 3 * markers];
+    let mut commas = Vec::with_capacity(cells.len() + 1);
     for line in rows::lines(piece) {
         if line.is_empty() || line[0] == b'#' {
             continue;
         }
         let row = &mut positions[rows * markers..(rows + 1) * markers];
-        match parse_row(line, has_frame, &mut cells, row) {
+        match parse_row(line, has_frame, &mut cells, &mut commas, row) {
             Some(time) if !time.is_nan() => {
                 times[rows] = time;
                 rows += 1;
@@ -106,26 +107,40 @@ fn parse_piece(
 }
 
 /// One data row: its time, and its samples into `row`; `None` where the fast
-/// reader cannot be sure. The cells are found first (into `cells`, one for the
-/// time and three a sample), then turned into numbers.
+/// reader cannot be sure. The commas are found first (into `commas`), so that each
+/// cell's parse starts where the cell does, not where the cell before it ended
+/// (no cell waits for the one before), then the cells are parsed (into `cells`, one
+/// for the time and three a sample), then turned into numbers.
 #[inline]
-fn parse_row(line: &[u8], has_frame: bool, cells: &mut [Parts], row: &mut [Vec3]) -> Option<f64> {
-    let mut rest = line;
+fn parse_row(
+    line: &[u8],
+    has_frame: bool,
+    cells: &mut [Parts],
+    commas: &mut Vec<usize>,
+    row: &mut [Vec3],
+) -> Option<f64> {
+    find_commas(line, commas);
+    // A row of another width is the csv-crate reader's to judge.
+    if commas.len() != cells.len() - 1 + usize::from(has_frame) {
+        return None;
+    }
+    let mut ends = commas.iter().copied().chain(std::iter::once(line.len()));
+    let mut start = 0;
     if has_frame {
         // The csv-crate reader never parses the frame cell, only checks that the row
         // is text: any printable ASCII is what it reads too.
-        let end = memchr::memchr(b',', rest)?;
-        if !rest[..end]
+        let end = ends.next()?;
+        if !line[..end]
             .iter()
             .all(|&b| (0x20..0x7f).contains(&b) && b != b'"' || b == b'\t')
         {
             return None;
         }
-        rest = &rest[end + 1..];
+        start = end + 1;
     }
-    let last = cells.len() - 1;
-    for (k, parts) in cells.iter_mut().enumerate() {
-        *parts = cell(&mut rest, k == last)?;
+    for (parts, end) in cells.iter_mut().zip(ends) {
+        *parts = cell(line, start, end)?;
+        start = end + 1;
     }
     for (sample, xyz) in row.iter_mut().zip(cells[1..].chunks_exact(3)) {
         *sample = Vec3::new(
@@ -137,38 +152,69 @@ fn parse_row(line: &[u8], has_frame: bool, cells: &mut [Parts], row: &mut [Vec3]
     Some(cells[0].value())
 }
 
-/// The cell at the start of `rest`, moving past it and its comma; the last cell of
-/// a row must end the line. NaN for a missing sample.
+/// The cell `line[start..end]`: a plain decimal read from the line (whose bytes
+/// after the cell the word parser may look at), else as the csv-crate reader
+/// parses a cell. NaN for a missing sample.
 #[inline(always)]
-fn cell(rest: &mut &[u8], last: bool) -> Option<Parts> {
-    let bytes = *rest;
-    let (parts, used) = match decimal::parse_parts_prefix(bytes) {
-        Some((parts, used)) if ends_cell(bytes, used, last) => (parts, used),
-        _ => {
-            let end = if last {
-                if memchr::memchr(b',', bytes).is_some() {
-                    return None;
-                }
-                bytes.len()
-            } else {
-                memchr::memchr(b',', bytes)?
-            };
-            (Parts::exact(parse_cell(&bytes[..end], 0, 0).ok()?), end)
-        }
-    };
-    *rest = if last {
-        &bytes[used..]
-    } else {
-        &bytes[used + 1..]
-    };
-    Some(parts)
+fn cell(line: &[u8], start: usize, end: usize) -> Option<Parts> {
+    match decimal::parse_parts_prefix(&line[start..]) {
+        Some((parts, used)) if used == end - start => Some(parts),
+        _ => Some(Parts::exact(parse_cell(&line[start..end], 0, 0).ok()?)),
+    }
 }
 
+/// The offsets of the commas of `line`, in order, into `commas`: eight bytes at a
+/// time, each comma one bit of a word.
+#[inline]
+fn find_commas(line: &[u8], commas: &mut Vec<usize>) {
+    commas.clear();
+    let words = line.chunks_exact(8);
+    let tail = words.remainder();
+    for (w, word) in words.enumerate() {
+        let mut marks = commas_in(u64::from_le_bytes(word.try_into().unwrap_or([0; 8])));
+        while marks != 0 {
+            commas.push(w * 8 + (marks.trailing_zeros() / 8) as usize);
+            marks &= marks - 1;
+        }
+    }
+    let tail_start = line.len() - tail.len();
+    commas.extend(
+        tail.iter()
+            .enumerate()
+            .filter(|&(_, &b)| b == b',')
+            .map(|(i, _)| tail_start + i),
+    );
+}
+
+/// The high bit of every byte of `word` that is a comma, exactly (no carry crosses a
+/// byte: the seven low bits are tested apart from the high one).
 #[inline(always)]
-fn ends_cell(bytes: &[u8], used: usize, last: bool) -> bool {
-    if last {
-        used == bytes.len()
-    } else {
-        bytes.get(used) == Some(&b',')
+fn commas_in(word: u64) -> u64 {
+    const LOW: u64 = 0x7F7F_7F7F_7F7F_7F7F;
+    let x = word ^ 0x2C2C_2C2C_2C2C_2C2C;
+    // A zero byte (a comma) is the only one that stays below 0x80 here.
+    !(((x & LOW).wrapping_add(LOW)) | x) & !LOW
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commas_are_found_in_words_and_in_the_tail_and_nothing_else_is() {
+        let mut commas = Vec::new();
+        for line in [
+            &b""[..],
+            b",",
+            b"1,2",
+            b"0,0.008333,229.1,1632.3,-62.8,,7",
+            b",,,,,,,,,,,,,,,,,",
+            // Bytes one off a comma ('+', '-'), and bytes with the high bit set.
+            b"+-,\xac\xff,\x2c\x2b\x2d\x8c,",
+        ] {
+            find_commas(line, &mut commas);
+            let expected: Vec<usize> = (0..line.len()).filter(|&i| line[i] == b',').collect();
+            assert_eq!(commas, expected, "{}", String::from_utf8_lossy(line));
+        }
     }
 }
