@@ -183,11 +183,17 @@ pub fn read_with_csv_crate(bytes: &[u8]) -> Result<Recording, ReadError> {
     read_from_sized(bytes, bytes.len() as u64)
 }
 
-/// How much of a stream the fast reader parses at a time: the csv-crate reader's
-/// buffer size, so that reading holds no more memory than it did (a second buffer,
-/// to read the next chunk while one is parsed, measured 0.3 MiB more at the peak of
-/// `furi analyze` for no time to speak of).
-const STREAM_CHUNK: usize = 64 * 1024;
+/// How much of a stream the fast reader parses at a time. Each chunk is one hand-out
+/// of pieces to the thread pool: at 64 KiB (the csv-crate reader's buffer) that
+/// overhead was a quarter of `furi info`'s CPU time on the 3-minute session; at
+/// 256 KiB the peak of `furi info` is 0.4 MiB higher, that of `furi analyze` the
+/// same, and at 1 MiB `furi info`'s was 2.2 MiB higher. (A second buffer, to read
+/// the next chunk while one is parsed, measured 0.3 MiB more at the peak of `furi
+/// analyze` for no time to speak of.)
+const STREAM_CHUNK: usize = 256 * 1024;
+
+/// How far into a stream the header is looked for.
+const HEADER_SEARCH_BYTES: usize = 4 * 1024 * 1024;
 
 /// Appends up to a chunk of `source` to `buffer`; whether the stream has ended.
 fn fill(source: &mut impl std::io::Read, buffer: &mut Vec<u8>) -> Result<bool, ReadError> {
@@ -209,7 +215,7 @@ pub fn read_stream_fast(
     let layout = loop {
         match fast::find_header(&buffer) {
             Ok(Some(layout)) => break layout,
-            Ok(None) if !at_end && buffer.len() < 64 * STREAM_CHUNK => {
+            Ok(None) if !at_end && buffer.len() < HEADER_SEARCH_BYTES => {
                 at_end = fill(&mut source, &mut buffer)?
             }
             _ => return Ok(None),
