@@ -158,12 +158,30 @@ fn template_cost(
     at: f64,
     tempo: f64,
 ) -> Option<f32> {
+    let placed = TemplateAt {
+        student,
+        template,
+        edge,
+        at,
+        tempo,
+    };
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
-        return unsafe { template_cost_avx2(student, template, edge, at, tempo) };
+        return unsafe { cost_avx2(placed) };
     }
-    template_cost_here(student, template, edge, at, tempo)
+    cost_of(placed)
+}
+
+/// The template placed with its boundary frame at session frame `at`, at `tempo`
+/// session frames per teacher frame.
+#[derive(Clone, Copy)]
+struct TemplateAt<'p, 'a> {
+    student: &'p Profile<'a>,
+    template: &'p Profile<'a>,
+    edge: Edge,
+    at: f64,
+    tempo: f64,
 }
 
 /// [`template_cost`] compiled for AVX2, whose vectors hold four of the sums' f64
@@ -171,24 +189,19 @@ fn template_cost(
 /// multiply-add: it is not enabled), so the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn template_cost_avx2(
-    student: &Profile<'_>,
-    template: &Profile<'_>,
-    edge: Edge,
-    at: f64,
-    tempo: f64,
-) -> Option<f32> {
-    template_cost_here(student, template, edge, at, tempo)
+fn cost_avx2(placed: TemplateAt<'_, '_>) -> Option<f32> {
+    cost_of(placed)
 }
 
 #[inline(always)]
-fn template_cost_here(
-    student: &Profile<'_>,
-    template: &Profile<'_>,
-    edge: Edge,
-    at: f64,
-    tempo: f64,
-) -> Option<f32> {
+fn cost_of(placed: TemplateAt<'_, '_>) -> Option<f32> {
+    let TemplateAt {
+        student,
+        template,
+        edge,
+        at,
+        tempo,
+    } = placed;
     let dims = template.series.dims;
     let frames = template.series.frames();
     let n = student.series.frames();
