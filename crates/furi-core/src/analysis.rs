@@ -291,8 +291,8 @@ fn match_reference<'a>(
             reference.duration().0
         )
     });
-    // The teacher's edges and holds do not wait for the search: with three furi on
-    // two cores, they fill the core the third search leaves idle.
+    // The teacher's edges and holds need the teacher alone: they are found beside the
+    // search, and the holds once for the furi, not again for each instance found.
     let ((ends, reference_frames), (edges, teacher_holds)) = rayon::join(
         || search_session(reference, &ref_features, sf, rate, factor),
         || {
