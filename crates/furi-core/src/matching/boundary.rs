@@ -658,4 +658,52 @@ mod tests {
         };
         assert!(place_in(&student, &teacher[..40], Edge::Start, search).is_none());
     }
+
+    #[test]
+    fn the_avx2_fit_gives_the_baselines_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 40) as f32 / (1u64 << 24) as f32
+            };
+            // 19 dimensions: two whole lanes of eight and a remainder.
+            let dims = 19;
+            let student: Vec<f32> = (0..300 * dims).map(|_| next()).collect();
+            let template: Vec<f32> = (0..40 * dims).map(|_| next()).collect();
+            let filled: Vec<u64> = (0..300u64)
+                .map(|i| if i % 17 == 0 { 1 << (i % 19) } else { 0 })
+                .collect();
+            let student = Profile {
+                series: Series::new(&student, dims),
+                filled: &filled,
+            };
+            let template = Profile {
+                series: Series::new(&template, dims),
+                filled: &[],
+            };
+            let mut fitted = 0;
+            for k in 0..400 {
+                let placed = TemplateAt {
+                    student: &student,
+                    template: &template,
+                    edge: if k % 2 == 0 { Edge::Start } else { Edge::End },
+                    at: 20.0 + f64::from(k) * 0.61,
+                    tempo: 0.7 + f64::from(k % 13) * 0.05,
+                };
+                // SAFETY: the CPU has AVX2, checked above.
+                let avx2 = unsafe { cost_avx2(placed) };
+                assert_eq!(
+                    avx2.map(f32::to_bits),
+                    cost_of(placed).map(f32::to_bits),
+                    "{k}"
+                );
+                fitted += usize::from(avx2.is_some());
+            }
+            assert!(fitted > 300, "{fitted}");
+        }
+    }
 }
