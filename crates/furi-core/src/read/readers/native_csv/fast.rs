@@ -1,6 +1,7 @@
-//! furi CSV at the speed of memory: lines found by memchr, each line's cells parsed
-//! in one pass (a plain decimal by [`decimal`], anything else as the csv-crate
-//! reader parses a cell), pieces of the file on every core.
+//! furi CSV at the speed of memory: lines found by memchr, each line's commas found
+//! eight bytes at a time and then its cells parsed (a plain decimal by [`decimal`],
+//! anything else as the csv-crate reader parses a cell), pieces of the file on every
+//! core.
 //!
 //! It reads what the csv-crate reader reads, with the same bits, or says it cannot
 //! ([`Unusual`]): a quote, a lone carriage return, a cell that is no number, a row
