@@ -190,6 +190,9 @@ pub struct BodyMotion {
     pub posture: Vec<[BodyPos; Role::COUNT]>,
     /// Frames without a usable waist frame, as spans, with the reason.
     pub waist_gaps: Vec<(FrameSpan, WaistProblem)>,
+    /// The runs of those frames short enough (up to [`BRIDGED_GAP_S`]) that their
+    /// posture is measured in a body frame interpolated across them.
+    pub bridged: Vec<FrameSpan>,
     /// Which roles have any sample in the recording.
     present: [bool; Role::COUNT],
     /// The device positions of [`ANCHORED_ROLES`], every frame: all the anchored
@@ -223,6 +226,7 @@ impl BodyMotion {
             })
             .unzip_into_vecs(&mut transforms, &mut posture);
         let waist_gaps = waist_gaps(&device, &transforms);
+        let bridged = bridge_waist_gaps(&device, &transforms, &mut posture);
         if transforms.iter().all(Option::is_none) {
             return Err(AnalysisError::Waist(
                 "is missing or degenerate in every frame".into(),
@@ -240,6 +244,7 @@ impl BodyMotion {
             transforms,
             posture,
             waist_gaps,
+            bridged,
             present,
             anchored_device,
         })
@@ -293,6 +298,77 @@ fn waist_of(roles: &[Vec3; Role::COUNT]) -> Result<WaistFrame, WaistProblem> {
         roles[Role::WaistLeft.index()],
         roles[Role::WaistRight.index()],
     )
+}
+
+/// The longest run of frames without a waist frame whose posture is measured in a
+/// body frame interpolated between the frames either side: the pelvis turns and
+/// travels little in a second, and a waist marker hidden by a sleeve or a fan for
+/// that long is common in dance. Chosen before it was measured, not tuned.
+pub const BRIDGED_GAP_S: f64 = 1.0;
+
+/// The posture inside short runs of frames without a waist frame, in the body frame
+/// interpolated between the frames either side (its rotation by slerp, the waist's
+/// origin linearly): the limbs are seen there, only the waist is not. The transforms
+/// stay missing (the body's own turning and travel there are not known); returns
+/// the runs bridged.
+fn bridge_waist_gaps(
+    device: &RoleTrajectories,
+    transforms: &[Option<StoredTransform>],
+    posture: &mut [[BodyPos; Role::COUNT]],
+) -> Vec<FrameSpan> {
+    let longest = (BRIDGED_GAP_S * device.rate.0).round() as usize;
+    let mut bridged = Vec::new();
+    for (start, end) in missing_runs(transforms) {
+        if start == 0 || end == transforms.len() || end - start > longest {
+            continue;
+        }
+        let (Some(before), Some(after)) = (transforms[start - 1], transforms[end]) else {
+            continue;
+        };
+        let ((r0, o0), (r1, o1)) = (body_pose(before), body_pose(after));
+        let steps = (end - start + 1) as f32;
+        let frames = posture[start..end]
+            .iter_mut()
+            .zip(&device.points[start..end]);
+        for (k, (posture, roles)) in frames.enumerate() {
+            let s = (k + 1) as f32 / steps;
+            let rotation = Mat3A::from_quat(r0.slerp(r1, s).normalize());
+            let t = BodyTransform(Affine3A::from_mat3_translation(
+                Mat3::from(rotation),
+                Vec3::from(-(rotation * o0.lerp(o1, s))),
+            ));
+            *posture = roles.map(|p| t.apply(DevicePos(p)));
+        }
+        bridged.push(FrameSpan::new(Frame(start), Frame(end)));
+    }
+    bridged
+}
+
+/// The runs `[start, end)` of frames without a transform.
+fn missing_runs(transforms: &[Option<StoredTransform>]) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (f, t) in transforms.iter().enumerate() {
+        match (t.is_none(), start) {
+            (true, None) => start = Some(f),
+            (false, Some(s)) => {
+                runs.push((s, f));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push((s, transforms.len()));
+    }
+    runs
+}
+
+/// A transform as the body's rotation and the waist origin in device coordinates.
+fn body_pose(t: StoredTransform) -> (glam::Quat, Vec3A) {
+    let t = t.load().0;
+    let rotation = glam::Quat::from_mat3a(&t.matrix3);
+    (rotation, -(t.matrix3.transpose() * t.translation))
 }
 
 /// The spans of frames without a transform, each with its reason.
@@ -431,5 +507,61 @@ mod tests {
             WaistFrame::from_markers(Vec3::NAN, p, p),
             Err(WaistProblem::Missing)
         );
+    }
+
+    /// A pelvis turning and travelling steadily after a still second, with a hand
+    /// held still against it; the waist markers hidden in the frames `hidden`.
+    fn turning_body(hidden: std::ops::Range<usize>) -> RoleTrajectories {
+        let rate = 100.0;
+        let points = (0..400)
+            .map(|f| {
+                let t = (f.max(100) - 100) as f32 / rate;
+                let turn = glam::Quat::from_rotation_y(0.6 * t);
+                let origin = Vec3::new(300.0 * t, 1000.0, 100.0 * t);
+                let at = |v: Vec3| origin + turn * v;
+                let mut roles = [Vec3::NAN; Role::COUNT];
+                if !hidden.contains(&f) {
+                    roles[Role::WaistBack.index()] = at(Vec3::new(0.0, 0.0, -80.0));
+                    roles[Role::WaistLeft.index()] = at(Vec3::new(120.0, 0.0, 20.0));
+                    roles[Role::WaistRight.index()] = at(Vec3::new(-120.0, 0.0, 20.0));
+                }
+                roles[Role::RHand.index()] = at(Vec3::new(-300.0, 200.0, 250.0));
+                roles
+            })
+            .collect();
+        RoleTrajectories {
+            rate: Hz(rate as f64),
+            points,
+        }
+    }
+
+    #[test]
+    fn a_short_waist_gap_is_bridged_by_an_interpolated_body_frame_and_a_long_one_is_not() {
+        let standing = FrameSpan::new(Frame(0), Frame(50));
+        let hand = |body: &BodyMotion, f: usize| body.posture[f][Role::RHand.index()].0;
+        // Half a second hidden while the body turns and travels.
+        let body = BodyMotion::new(turning_body(200..250), standing).unwrap();
+        assert_eq!(body.bridged, vec![FrameSpan::new(Frame(200), Frame(250))]);
+        assert!(
+            body.transform(Frame(220)).is_none(),
+            "the gap keeps no transform"
+        );
+        let seen = hand(&body, 199);
+        for f in 200..250 {
+            let bridged = hand(&body, f);
+            // The hand is still against the pelvis: only the interpolation's error.
+            assert!(
+                (bridged - seen).length() < 5.0,
+                "{f}: {bridged} against {seen}"
+            );
+        }
+        // A second and a half is not bridged: no posture there.
+        let body = BodyMotion::new(turning_body(200..350), standing).unwrap();
+        assert!(body.bridged.is_empty());
+        assert!(!hand(&body, 250).is_finite());
+        // Nor is a gap that reaches the recording's end.
+        let body = BodyMotion::new(turning_body(350..400), standing).unwrap();
+        assert!(body.bridged.is_empty());
+        assert!(!hand(&body, 380).is_finite());
     }
 }

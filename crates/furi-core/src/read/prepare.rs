@@ -169,15 +169,24 @@ pub fn prepare_recording(
     drop(recording);
     let body = BodyMotion::new(roles, standing).map_err(fail)?;
     for (span, problem) in &body.waist_gaps {
+        let bridged = body
+            .bridged
+            .iter()
+            .any(|b| b.start <= span.start && span.end <= b.end);
         warnings.push(format!(
-            "waist triangle {} at {:.3}-{:.3} s ({} frames): those frames have no body frame",
+            "waist triangle {} at {:.3}-{:.3} s ({} frames): {}",
             match problem {
                 crate::body::body_frame::WaistProblem::Missing => "missing",
                 crate::body::body_frame::WaistProblem::Degenerate => "degenerate",
             },
             body.rate.time_of(span.start).0,
             body.rate.time_of(span.end).0,
-            span.len().0
+            span.len().0,
+            if bridged {
+                "their body frame is interpolated from the frames either side"
+            } else {
+                "those frames have no body frame"
+            }
         ));
     }
     let angles = AngleSeries::compute(&body.posture);
