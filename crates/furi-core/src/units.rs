@@ -131,11 +131,45 @@ impl FrameSpan {
     pub fn range(self) -> std::ops::Range<usize> {
         self.start.0..self.end.0
     }
+
+    /// The maximal runs of frames where `flags` (one per frame, from frame 0) holds.
+    pub fn runs_where(flags: impl IntoIterator<Item = bool>) -> Vec<FrameSpan> {
+        let mut runs = Vec::new();
+        let mut start = None;
+        let mut frames = 0;
+        for (f, flag) in flags.into_iter().enumerate() {
+            match (flag, start) {
+                (true, None) => start = Some(f),
+                (false, Some(s)) => {
+                    runs.push(FrameSpan::new(Frame(s), Frame(f)));
+                    start = None;
+                }
+                _ => {}
+            }
+            frames = f + 1;
+        }
+        if let Some(s) = start {
+            runs.push(FrameSpan::new(Frame(s), Frame(frames)));
+        }
+        runs
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_are_maximal_and_one_may_reach_the_end() {
+        let span = |a, b| FrameSpan::new(Frame(a), Frame(b));
+        let runs = |flags: &[u8]| FrameSpan::runs_where(flags.iter().map(|&f| f == 1));
+        assert_eq!(runs(&[]), vec![]);
+        assert_eq!(runs(&[0, 0]), vec![]);
+        assert_eq!(
+            runs(&[1, 1, 0, 1, 0, 0, 1, 1]),
+            vec![span(0, 2), span(3, 4), span(6, 8)]
+        );
+    }
 
     #[test]
     fn frame_and_time_round_trip() {

@@ -318,7 +318,8 @@ fn bridge_waist_gaps(
 ) -> Vec<FrameSpan> {
     let longest = (BRIDGED_GAP_S * device.rate.0).round() as usize;
     let mut bridged = Vec::new();
-    for (start, end) in missing_runs(transforms) {
+    let missing = FrameSpan::runs_where(transforms.iter().map(Option::is_none));
+    for (start, end) in missing.into_iter().map(|run| (run.start.0, run.end.0)) {
         if start == 0 || end == transforms.len() || end - start > longest {
             continue;
         }
@@ -342,26 +343,6 @@ fn bridge_waist_gaps(
         bridged.push(FrameSpan::new(Frame(start), Frame(end)));
     }
     bridged
-}
-
-/// The runs `[start, end)` of frames without a transform.
-fn missing_runs(transforms: &[Option<StoredTransform>]) -> Vec<(usize, usize)> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (f, t) in transforms.iter().enumerate() {
-        match (t.is_none(), start) {
-            (true, None) => start = Some(f),
-            (false, Some(s)) => {
-                runs.push((s, f));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push((s, transforms.len()));
-    }
-    runs
 }
 
 /// A transform as the body's rotation and the waist origin in device coordinates.

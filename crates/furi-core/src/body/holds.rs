@@ -15,7 +15,7 @@
 use crate::body::body_frame::BodyMotion;
 use crate::body::onset::{comes_to_rest, leaves_rest};
 use crate::read::marker_set::Role;
-use crate::units::{Frames, Hz, Seconds};
+use crate::units::{FrameSpan, Frames, Hz, Seconds};
 use glam::Vec3;
 
 /// What makes a hold. The defaults were chosen on the dev split of the generated
@@ -216,22 +216,9 @@ fn excess(activity: &[f64], floor: f64) -> Vec<f64> {
 
 /// Runs `[first, one past the last]` where the activity is below `level`.
 fn still_runs(activity: &[f64], level: f64, min_rise: usize) -> Vec<(usize, usize)> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (i, &a) in activity.iter().enumerate() {
-        let still = a < level;
-        match (still, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                runs.push((s, i));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push((s, activity.len()));
-    }
+    let runs = FrameSpan::runs_where(activity.iter().map(|&a| a < level))
+        .into_iter()
+        .map(|run| (run.start.0, run.end.0));
     let mut merged: Vec<(usize, usize)> = Vec::with_capacity(runs.len());
     for run in runs {
         match merged.last_mut() {

@@ -16,7 +16,7 @@
 
 use crate::error::AnalysisError;
 use crate::recording::Recording;
-use crate::units::Hz;
+use crate::units::{FrameSpan, Hz};
 use glam::Vec3;
 use std::f64::consts::PI;
 
@@ -214,22 +214,10 @@ pub fn lowpass(recording: &mut Recording, cutoff: Hz) -> Result<String, Analysis
 
 /// The maximal runs of seen (finite) samples.
 fn seen_runs(trajectory: &[Vec3]) -> Vec<std::ops::Range<usize>> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (f, p) in trajectory.iter().enumerate() {
-        match (p.is_finite(), start) {
-            (true, None) => start = Some(f),
-            (false, Some(s)) => {
-                runs.push(s..f);
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push(s..trajectory.len());
-    }
-    runs
+    FrameSpan::runs_where(trajectory.iter().map(|p| p.is_finite()))
+        .into_iter()
+        .map(FrameSpan::range)
+        .collect()
 }
 
 fn ordinal(n: usize) -> String {

@@ -228,22 +228,7 @@ fn frame_runs(frames: impl Iterator<Item = usize>) -> Vec<FrameSpan> {
 
 /// The maximal runs of missing samples of a trajectory.
 pub(crate) fn missing_runs(trajectory: &[Vec3]) -> Vec<FrameSpan> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (f, p) in trajectory.iter().enumerate() {
-        match (p.is_finite(), start) {
-            (false, None) => start = Some(f),
-            (true, Some(s)) => {
-                runs.push(FrameSpan::new(Frame(s), Frame(f)));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push(FrameSpan::new(Frame(s), Frame(trajectory.len())));
-    }
-    runs
+    FrameSpan::runs_where(trajectory.iter().map(|p| !p.is_finite()))
 }
 
 fn unique_in_range(cluster: &[usize], markers: usize) -> Vec<usize> {
