@@ -302,8 +302,7 @@ fn waist_of(roles: &[Vec3; Role::COUNT]) -> Result<WaistFrame, WaistProblem> {
 
 /// The longest run of frames without a waist frame whose posture is measured in a
 /// body frame interpolated between the frames either side: the pelvis turns and
-/// travels little in a second, and a waist marker hidden by a sleeve or a fan for
-/// that long is common in dance. Chosen before it was measured, not tuned.
+/// travels little in a second. Chosen before it was measured, not tuned.
 pub const BRIDGED_GAP_S: f64 = 1.0;
 
 /// The posture inside short runs of frames without a waist frame, in the body frame
