@@ -137,13 +137,11 @@ pub(crate) fn sample(student: &Profile<'_>, x: f64, out: &mut [f32]) -> Option<u
     if n < 2 || !(0.0..=(n - 1) as f64).contains(&x) {
         return None;
     }
-    let i = (x.floor() as usize).min(n - 2);
-    let w = (x - i as f64) as f32;
-    let (a, b) = (student.series.row(i), student.series.row(i + 1));
-    for (o, (p, q)) in out.iter_mut().zip(a.iter().zip(b)) {
-        *o = p + (q - p) * w;
+    let (row, filled) = Between::at_frame(student, x);
+    for (d, o) in out.iter_mut().enumerate() {
+        *o = row.at(d);
     }
-    Some(student.filled_at(i) | student.filled_at(i + 1))
+    Some(filled)
 }
 
 /// How badly the template fits with its boundary frame at session frame `at`, at
@@ -214,16 +212,12 @@ fn cost_of(placed: TemplateAt<'_, '_>) -> Option<f32> {
     let mut sums = CosineSums::default();
     let mut seen = 0usize;
     for j in 0..frames {
-        let x = position(j);
-        // x >= 0 here, where truncation is floor (and no call into libm).
-        let i = (x as usize).min(n - 2);
-        let student_at = Between {
-            before: student.series.row(i),
-            after: student.series.row(i + 1),
-            weight: (x - i as f64) as f32,
-        };
-        let filled = student.filled_at(i) | student.filled_at(i + 1) | template.filled_at(j);
-        seen += sums.add(student_at, template.series.row(j), filled);
+        let (student_at, filled) = Between::at_frame(student, position(j));
+        seen += sums.add(
+            student_at,
+            template.series.row(j),
+            filled | template.filled_at(j),
+        );
     }
     if seen * 2 < frames * dims {
         return None;
@@ -317,7 +311,21 @@ impl CosineSums {
     }
 }
 
-impl Between<'_> {
+impl<'a> Between<'a> {
+    /// The student's row at fractional frame `x` (inside the session, which has two
+    /// frames or more), and the dimensions filled in either neighbour.
+    #[inline(always)]
+    fn at_frame(student: &Profile<'a>, x: f64) -> (Between<'a>, u64) {
+        // x >= 0 here, where truncation is floor (and no call into libm).
+        let i = (x as usize).min(student.series.frames() - 2);
+        let row = Between {
+            before: student.series.row(i),
+            after: student.series.row(i + 1),
+            weight: (x - i as f64) as f32,
+        };
+        (row, student.filled_at(i) | student.filled_at(i + 1))
+    }
+
     fn at(&self, d: usize) -> f32 {
         let (p, q) = (self.before[d], self.after[d]);
         p + (q - p) * self.weight
