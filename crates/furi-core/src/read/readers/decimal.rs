@@ -94,7 +94,7 @@ fn parse_word(bytes: &[u8]) -> Option<(Parts, usize)> {
     let start = usize::from(negative);
     let word = u64::from_le_bytes(bytes[start..start + 8].try_into().ok()?);
     let others = non_digits(word);
-    let point = (others.trailing_zeros() / 8) as usize;
+    let point = digit_run(word);
     if point == 0 || point == 8 {
         return None;
     }
@@ -186,15 +186,7 @@ fn parse_swar(bytes: &[u8]) -> Option<(Parts, usize)> {
 /// How many of a word's bytes, from its first (lowest), are ASCII digits (8: all).
 #[inline(always)]
 fn digit_run(word: u64) -> usize {
-    const THREES: u64 = 0x3030_3030_3030_3030;
-    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
-    // A digit has high nibble 3 and stays in it when 6 is added; a carry out of a
-    // byte only reaches bytes after the first that is no digit.
-    let high = word & HIGH;
-    let plus_six = word.wrapping_add(0x0606_0606_0606_0606) & HIGH;
-    let off = (high ^ THREES) | (plus_six ^ THREES);
-    let marks = (off | (off << 1) | (off << 2) | (off << 3)) & 0x8080_8080_8080_8080;
-    (marks.trailing_zeros() / 8) as usize
+    (non_digits(word).trailing_zeros() / 8) as usize
 }
 
 /// The value of a word's first `digits` bytes (1 to 7 ASCII digits, the first the
