@@ -271,7 +271,8 @@ fn match_reference<'a>(
     if at_session_rate > 2.0 * n as f64 + 1.0 {
         return Err(too_short());
     }
-    let (own, full) = teacher_features(reference, &sf.set, rate);
+    let frames = teacher_frames(reference, rate);
+    let (own, full) = teacher_features(reference, &sf.set, rate, &frames);
     let ref_features = full.decimated(factor);
     if ref_features.frames() < 2 {
         return Err(Error::config(
@@ -297,7 +298,7 @@ fn match_reference<'a>(
         || search_session(reference, &ref_features, sf, rate, factor),
         || {
             rayon::join(
-                || teacher_edges(reference, &own, &full, &sf.set, rate, options),
+                || teacher_edges(reference, (&own, &full), &frames, &sf.set, options),
                 || teacher_side(reference, options).holds(&HoldParams::default()),
             )
         },
@@ -347,9 +348,14 @@ fn search_session(
 /// The teacher's furi features computed from the furi's own frames only (the held
 /// pose around it, or the other side of a splice, is not the furi), and those at the
 /// session's `rate` from its exact start to its exact end.
-fn teacher_features(reference: &Reference, set: &FeatureSet, rate: Hz) -> (Features, Features) {
+fn teacher_features(
+    reference: &Reference,
+    set: &FeatureSet,
+    rate: Hz,
+    frames: &TeacherFrames,
+) -> (Features, Features) {
     let own = features::compute_range(&reference.prepared.body, set, reference.span.range());
-    let full = own.sampled_at(rate, teacher_frames(reference, rate).forwards());
+    let full = own.sampled_at(rate, frames.forwards());
     (own, full)
 }
 
@@ -386,20 +392,19 @@ fn teacher_frames(reference: &Reference, rate: Hz) -> TeacherFrames {
 }
 
 /// What the teacher's boundaries are placed by, from her furi's own features `own`
-/// and those at the session's rate, `full`.
+/// and those at the session's rate, `full` (at `frames`).
 fn teacher_edges(
     reference: &Reference,
-    own: &Features,
-    full: &Features,
+    (own, full): (&Features, &Features),
+    frames: &TeacherFrames,
     set: &FeatureSet,
-    rate: Hz,
     options: &Options,
 ) -> edges::Teacher {
+    let rate = full.rate;
     let body = &reference.prepared.body;
     let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
     let standing_features = features::compute_range(body, set, 0..standing_frames);
     let own_speeds = features::speeds(own, set);
-    let frames = teacher_frames(reference, rate);
     let parts = set.parts();
     let start =
         edges::TeacherEdge::new(full, &own_speeds.sampled_at(rate, frames.forwards()), parts);
