@@ -25,6 +25,7 @@
 //! whose surroundings were not seen stays where the first pass put it.
 
 use super::kernel::Series;
+use super::valley::{self, Bounds, Lowest};
 use crate::units::{Hz, Seconds};
 use rayon::prelude::*;
 
@@ -119,16 +120,27 @@ pub struct Search {
     pub rate: Hz,
 }
 
+impl Search {
+    /// Where the fit may be refined: the window's offsets from `first` (the
+    /// session's first frame or later), the tempos tried.
+    pub(crate) fn bounds(&self, first: i64) -> Bounds {
+        let centre = self.guess.round();
+        Bounds {
+            offsets: (first as f64, centre + self.window as f64),
+            tempos: (self.tempo / TEMPO_SPREAD, self.tempo * TEMPO_SPREAD),
+        }
+    }
+}
+
 /// Tempos tried around the furi's mean: within a factor of this either way,
 const TEMPO_SPREAD: f64 = 1.3;
 /// in this many steps each way, then refined between the steps.
 const TEMPO_STEPS: i32 = 4;
 /// The offsets are first tried this many times over the template's length,
 const COARSE_STEPS_PER_TEMPLATE: f64 = 16.0;
-/// then every offset around this many of the best of them.
+/// then every offset around this many of the best of them, and then the best of
+/// those along the valley of offset and tempo ([`valley`]).
 const REFINED_BASINS: usize = 6;
-/// Golden-section steps that refine the tempo.
-const TEMPO_REFINE_STEPS: usize = 12;
 
 /// The student's feature row at a fractional frame, linearly interpolated, into
 /// `out`, and the dimensions filled in either neighbour; None outside the session.
@@ -332,40 +344,6 @@ impl<'a> Between<'a> {
     }
 }
 
-/// The vertex of the parabola through (-1, a), (0, b), (1, c), within half a step.
-pub(crate) fn parabola_vertex(a: f64, b: f64, c: f64) -> f64 {
-    let curvature = a - 2.0 * b + c;
-    if curvature <= f64::EPSILON {
-        return 0.0;
-    }
-    (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
-}
-
-/// The tempo in `[lo, hi]` where `cost` is lowest, by golden-section search.
-pub(crate) fn best_tempo(cost: &dyn Fn(f64) -> Option<f32>, lo: f64, hi: f64) -> (f64, f32) {
-    let phi = (5f64.sqrt() - 1.0) / 2.0;
-    let value = |t: f64| cost(t).unwrap_or(f32::INFINITY);
-    let (mut a, mut b) = (lo, hi);
-    let (mut x1, mut x2) = (b - phi * (b - a), a + phi * (b - a));
-    let (mut f1, mut f2) = (value(x1), value(x2));
-    for _ in 0..TEMPO_REFINE_STEPS {
-        if f1 < f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - phi * (b - a);
-            f1 = value(x1);
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + phi * (b - a);
-            f2 = value(x2);
-        }
-    }
-    if f1 < f2 { (x1, f1) } else { (x2, f2) }
-}
-
 /// An offset (frames), the tempo fitted there, and the fit's cost.
 pub(crate) type Fitted = (i64, f64, f32);
 
@@ -487,7 +465,6 @@ pub fn place(
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
     let step = tempo_step();
-    let cost = |x: i64, tempo: f64| template_cost(student, template, edge, x as f64, tempo);
     let best_tempo_at = |offset: i64| best_tempo_among(student, template, edge, search, offset);
     let Coarse {
         grid,
@@ -515,24 +492,28 @@ pub fn place(
             }
         }
     }
-    let (offset, grid_tempo, _) = best?;
-    let (tempo, fit) = best_tempo(&|t| cost(offset, t), grid_tempo / step, grid_tempo * step);
-    let inside = offset > centre - window && offset < centre + window;
-    let shift = match (cost(offset - 1, tempo), cost(offset + 1, tempo)) {
-        (Some(a), Some(c)) if inside => parabola_vertex(f64::from(a), f64::from(fit), f64::from(c)),
-        _ => 0.0,
-    };
+    let (offset, grid_tempo, grid_cost) = best?;
+    let floor = valley::lowest(
+        &|x, tempo| template_cost(student, template, edge, x, tempo).map(f64::from),
+        Lowest {
+            offset: offset as f64,
+            tempo: grid_tempo,
+            cost: f64::from(grid_cost),
+        },
+        (1.0, step.sqrt()),
+        search.bounds(first),
+    );
+    let frame = floor.offset;
     let rival_beyond = search.rival_frames;
     let rival_cost = coarse
         .iter()
-        .filter(|c| ((c.0 - offset) as f64).abs() > rival_beyond)
+        .filter(|c| (c.0 as f64 - frame).abs() > rival_beyond)
         .map(|c| c.2)
         .fold(f32::INFINITY, f32::min);
-    let frame = offset as f64 + shift;
     Some(BoundaryFit {
         frame,
-        cost: fit,
-        tempo,
+        cost: floor.cost as f32,
+        tempo: floor.tempo,
         rival_cost,
         unseen_share,
         moved: Seconds((frame - search.guess).abs() / search.rate.0),

@@ -14,6 +14,7 @@ pub mod pass;
 pub mod placement;
 pub mod simd;
 pub mod trajectory;
+pub(crate) mod valley;
 
 pub use kernel::{EndMatch, Reference, Series};
 

@@ -11,9 +11,8 @@
 //! moves less far fits best a little early or late), so this decides only where the
 //! profile could not.
 
-use super::boundary::{
-    Edge, Profile, Search, best_tempo, parabola_vertex, sample, tempo_step, tempos_around,
-};
+use super::boundary::{Edge, Profile, Search, sample, tempo_step, tempos_around};
+use super::valley::{self, Lowest};
 
 /// The profile cannot decide when its best place more than
 /// [`super::boundary::RIVAL_S`] away fits less than this many times worse again
@@ -102,7 +101,8 @@ fn mean_pose(poses: &Poses<'_>) -> Vec<f64> {
 
 /// The boundary (session frames, fractional) where the teacher's poses fit the
 /// student's best: every offset within the window around the first pass's guess,
-/// each at the best of the tempos around the furi's, then a parabola between frames.
+/// each at the best of the tempos around the furi's, then the best of them along the
+/// valley of offset and tempo ([`valley`]).
 /// None where no offset could be judged.
 pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
     if poses.template.series.frames() < 2 || poses.dims == 0 || search.tempo <= 0.0 {
@@ -111,32 +111,32 @@ pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
     let centre = search.guess.round() as i64;
     let window = search.window as i64;
     let mean = mean_pose(poses);
-    let at = |x: i64, tempo: f64| misfit(poses, &mean, edge, x as f64, tempo);
     let mut best: Option<(i64, f64, f64)> = None;
     for x in (centre - window).max(0)..=centre + window {
         for tempo in tempos_around(search.tempo) {
-            if let Some(cost) = at(x, tempo).filter(|c| c.is_finite())
+            if let Some(cost) =
+                misfit(poses, &mean, edge, x as f64, tempo).filter(|c| c.is_finite())
                 && best.is_none_or(|(_, _, b)| cost < b)
             {
                 best = Some((x, tempo, cost));
             }
         }
     }
-    let (x, grid_tempo, _) = best?;
-    // The tempo between the grid's steps, as the movement profile's: a tempo a step
-    // off moves the best offset with it, and would not scale with the take's.
-    let as_f32 = |t: f64| at(x, t).map(|c| c as f32);
-    let (tempo, cost) = best_tempo(
-        &as_f32,
-        grid_tempo / tempo_step(),
-        grid_tempo * tempo_step(),
+    let (x, grid_tempo, grid_cost) = best?;
+    // Along the valley of offset and tempo to its floor, as the movement profile's:
+    // a tempo a step off moves the best offset with it, and would not scale with
+    // the take's.
+    let floor = valley::lowest(
+        &|x, tempo| misfit(poses, &mean, edge, x, tempo),
+        Lowest {
+            offset: x as f64,
+            tempo: grid_tempo,
+            cost: grid_cost,
+        },
+        (1.0, tempo_step().sqrt()),
+        search.bounds((centre - window).max(0)),
     );
-    let cost = f64::from(cost);
-    let shift = match (at(x - 1, tempo), at(x + 1, tempo)) {
-        (Some(a), Some(c)) => parabola_vertex(a, cost, c),
-        _ => 0.0,
-    };
-    Some(x as f64 + shift)
+    Some(floor.offset)
 }
 
 #[cfg(test)]
