@@ -4,11 +4,11 @@
 //! furi, the same boundaries.
 //!
 //! Where the bound (one frame plus 0.02 s for tempo, one frame for the rest)
-//! is met, it is asserted. Where it is not yet met (the tempo on the samples, just,
-//! and on the evaluation corpus, whose flowing and real-motion takes move a
-//! boundary between the pass and the movement profile), the bound asserted is the
-//! one measured today, so that a change that makes it worse fails; docs/matching.md's
-//! matching section gives both.
+//! is met, it is asserted: on the samples, at all four tempos. Where it is not yet
+//! met (the tempo on the evaluation corpus, whose flowing and real-motion takes move
+//! a boundary between the pass, the movement profile and the pose), the bound
+//! asserted is the one measured today, so that a change that makes it worse fails;
+//! docs/matching.md's matching section gives both.
 
 use furi::analysis::{Options, analyze_session};
 use furi::readers::native_csv::write_with_precision;
@@ -187,13 +187,10 @@ fn sample_boundaries_ignore_turns_moves_and_cuts() {
 }
 
 #[test]
-fn sample_boundaries_scale_with_the_tempo_as_closely_as_measured() {
-    // The bound is 0.02 s beyond a frame. Measured: within it at 0.8 and
-    // 1.25 but for one boundary of a repeated furi (0.038 s against 0.037 s); up to
-    // 0.066 s at 1.33, where a boundary is placed by the pass in one take and by the
-    // movement profile in the other.
+fn sample_boundaries_scale_with_the_tempo() {
+    // The bound: one frame plus 0.02 s.
     let bounds = Bounds {
-        tempos: vec![(0.75, 0.08), (0.8, 0.03), (1.25, 0.03), (1.33, 0.08)],
+        tempos: vec![(0.75, 0.02), (0.8, 0.02), (1.25, 0.02), (1.33, 0.02)],
         same: 0.0,
     };
     let failures = check(&sample_cases(), &bounds);
@@ -218,11 +215,12 @@ fn corpus_boundaries_stay_as_close_as_measured() {
         }
     }
     assert!(cases.len() >= 3, "{} stories", cases.len());
-    // Measured on this corpus: up to 0.09 s at 0.75, 0.05 s at 0.8, 0.12 s at 1.25
-    // and 0.18 s at 1.33 (the real-motion cuts, in slow movement); turned and moved,
-    // within a frame.
+    // Measured on this corpus: up to 0.048 s at 0.75, 0.079 s at 0.8, 0.170 s at
+    // 1.25 and 0.092 s at 1.33 (a real-motion cut, in slow movement, where a
+    // boundary is placed by the pose in one take and moved onto its neighbour's in
+    // the other); turned and moved, within a frame.
     let bounds = Bounds {
-        tempos: vec![(0.75, 0.15), (0.8, 0.1), (1.25, 0.2), (1.33, 0.25)],
+        tempos: vec![(0.75, 0.1), (0.8, 0.1), (1.25, 0.2), (1.33, 0.15)],
         same: 0.0,
     };
     let failures = check(&cases, &bounds);

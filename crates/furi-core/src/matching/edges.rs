@@ -284,21 +284,23 @@ fn place_edge(
         .enumerate()
         .map(|(d, p)| p + student.standing[d] - teacher.standing[d])
         .collect();
-    // The pass is judged at the student's own tempo, so that the same take played
-    // slower or faster passes or rests alike.
+    // The pass is judged at the student's own tempo over the furi, so that the same
+    // take played slower or faster passes or rests alike; not at the profile fit's
+    // tempo, which is only as sure as the fit and slides along the valley of offset
+    // and tempo where it fits about as well.
     let rule = PassRule {
         close: PASS_CLOSE_SHARE * of_edge.reach,
         rise: PASS_RISE_NOISE * student.standing_noise,
-        side: (PASS_SIDE_S * rate.0 * fit.tempo).round().max(1.0) as usize,
+        side: (PASS_SIDE_S * rate.0 * tempo).round().max(1.0) as usize,
         balance: PASS_BALANCE,
-        moving: PASS_MOVING_SHARE * of_edge.mean_speed / fit.tempo,
+        moving: PASS_MOVING_SHARE * of_edge.mean_speed / tempo,
         smooth: (PASS_SMOOTH_S * rate.0).round() as usize,
     };
     let pose = Profile {
         series: student.features.series(),
         filled: &student.features.filled,
     };
-    let reach = (PASS_REACH_S * rate.0 * fit.tempo).round() as usize;
+    let reach = (PASS_REACH_S * rate.0 * tempo).round() as usize;
     match pass_through(
         &pose,
         &speeds,
