@@ -166,7 +166,7 @@ pub fn analyze_prepared(
             found_span(session, m, sf, coarse, factor, options)
         })
         .collect();
-    resolve_overlaps(&mut spans, session.body.rate);
+    resolve_neighbours(&mut spans, session.body.rate);
     // `found` holds each furi's instances in time order: any after the first is a
     // repeat.
     let repeats: Vec<bool> = (0..found.len())
@@ -480,12 +480,23 @@ fn found_span(
 /// cuts' boundaries more than 0.25 s off went from 9 to 5 of 140.
 const OVERLAP_SLACK_S: f64 = 0.1;
 
+/// Two found furi this close apart, with a gap between them, meet: where the student
+/// flows from one into the next the two boundaries are one moment, placed twice,
+/// and the less certain one is moved onto the other. Tried on the large dev split
+/// at 0.05, 0.1, 0.15 and 0.2 s: at 0.1 s 12 boundaries came nearer the truth by
+/// more than 0.02 s and 3 went further (the real cuts' median 0.0174 to 0.0169 s);
+/// 0.15 s did as well; at 0.2 s a furi with a short ma before the next was shown at
+/// 0.99 with its end 0.27 s late. Taken at the overlap's slack, so that a student
+/// who stops between two furi for less than that is moved by less than that. (Small
+/// overlaps are left alone, as measured above: there both boundaries are near.)
+const GAP_MET_S: f64 = 0.1;
+
 /// Found furi whose spans overlap by more than [`OVERLAP_SLACK_S`] (the placement's
-/// first-pass spans never overlap) have at least one boundary wrong: the less certain
-/// of the two that cross is moved onto the other (contiguous furi meet there),
-/// placed by its neighbour.
-fn resolve_overlaps(spans: &mut [FoundSpan], rate: Hz) {
-    let slack = OVERLAP_SLACK_S * rate.0;
+/// first-pass spans never overlap) have at least one boundary wrong, and those less
+/// than [`GAP_MET_S`] apart meet: the less certain of the two boundaries is moved
+/// onto the other (contiguous furi meet there), placed by its neighbour.
+fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
+    let (slack, gap) = (OVERLAP_SLACK_S * rate.0, GAP_MET_S * rate.0);
     let mut order: Vec<usize> = (0..spans.len()).collect();
     order.sort_by(|&a, &b| spans[a].start.total_cmp(&spans[b].start));
     let certainty = |p: Option<edges::Placing>| {
@@ -494,7 +505,10 @@ fn resolve_overlaps(spans: &mut [FoundSpan], rate: Hz) {
     };
     for pair in order.windows(2) {
         let (a, b) = (pair[0], pair[1]);
-        if spans[b].start >= spans[a].end - slack {
+        let apart = spans[b].start - spans[a].end;
+        let crossed = apart < -slack;
+        let nearly_met = (0.0..=gap).contains(&apart);
+        if !crossed && !nearly_met {
             continue;
         }
         let (end_a, start_b) = (spans[a].placings[1], spans[b].placings[0]);
@@ -950,7 +964,7 @@ mod tests {
             span(100.0, 1000.0, [sure, sure]),
         ];
         spans.push(span(920.0, 1400.0, [unsure, sure]));
-        resolve_overlaps(&mut spans, rate);
+        resolve_neighbours(&mut spans, rate);
         assert_eq!(spans[2].start, 1000.0);
         assert!(matches!(
             spans[2].placings[0],
@@ -962,14 +976,38 @@ mod tests {
             span(100.0, 1000.0, [sure, unsure]),
             span(920.0, 1400.0, [sure, sure]),
         ];
-        resolve_overlaps(&mut spans, rate);
+        resolve_neighbours(&mut spans, rate);
         assert_eq!((spans[0].end, spans[1].start), (920.0, 920.0));
         // Within a tenth of a second they are left as placed.
         let mut spans = vec![
             span(100.0, 1000.0, [sure, unsure]),
             span(991.0, 1400.0, [sure, sure]),
         ];
-        resolve_overlaps(&mut spans, rate);
+        resolve_neighbours(&mut spans, rate);
         assert_eq!((spans[0].end, spans[1].start), (1000.0, 991.0));
+    }
+
+    #[test]
+    fn boundaries_placed_a_little_apart_meet_at_the_more_certain() {
+        let rate = Hz(100.0);
+        let (sure, unsure) = (fit(0.01, 0.5), fit(0.3, 0.31));
+        // 0.08 s apart: the unsure end moves onto the sure start.
+        let mut spans = vec![
+            span(100.0, 1000.0, [sure, unsure]),
+            span(1008.0, 1400.0, [sure, sure]),
+        ];
+        resolve_neighbours(&mut spans, rate);
+        assert_eq!((spans[0].end, spans[1].start), (1008.0, 1008.0));
+        assert!(matches!(
+            spans[0].placings[1],
+            Some(edges::Placing::Neighbour(_))
+        ));
+        // 0.3 s apart (a ma between them): left as placed.
+        let mut spans = vec![
+            span(100.0, 1000.0, [sure, unsure]),
+            span(1030.0, 1400.0, [sure, sure]),
+        ];
+        resolve_neighbours(&mut spans, rate);
+        assert_eq!((spans[0].end, spans[1].start), (1000.0, 1030.0));
     }
 }
