@@ -582,6 +582,31 @@ mod tests {
     }
 
     #[test]
+    fn the_same_movement_played_slower_or_faster_is_placed_where_the_tempo_says() {
+        let teacher = profile(0, 40, 1.0, 1.0);
+        // The student holds for 50 frames at her own tempo and moves 30 % less far;
+        // played at 0.8, 1.0 and 1.2 times the length, the onset is at 50 k.
+        for (still, k) in [(40, 0.8), (50, 1.0), (60, 1.2)] {
+            let student = profile(still, (40.0 * k) as usize, 0.7, 1.0);
+            let fit = place_in(
+                &student,
+                &teacher[..40],
+                Edge::Start,
+                Search {
+                    guess: still as f64 - 12.0 * k,
+                    tempo: k,
+                    window: (30.0 * k) as usize,
+                    rival_frames: 10.0 * k,
+                    rate: Hz(100.0),
+                },
+            )
+            .unwrap();
+            assert!((fit.frame - still as f64).abs() < 0.1, "{k}: {fit:?}");
+            assert!((fit.tempo - k).abs() < 0.02 * k, "{k}: {fit:?}");
+        }
+    }
+
+    #[test]
     fn the_end_is_placed_by_the_last_frames() {
         let teacher = profile(0, 40, 1.0, 1.0);
         let mut student = profile(20, 40, 1.0, 1.0);
