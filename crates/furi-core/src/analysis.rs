@@ -972,42 +972,34 @@ mod tests {
         ));
         assert_eq!(spans[1].end, 1000.0, "the sure one stays");
         // The other way round: the end is the one that yields.
-        let mut spans = vec![
-            span(100.0, 1000.0, [sure, unsure]),
-            span(920.0, 1400.0, [sure, sure]),
-        ];
-        resolve_neighbours(&mut spans, rate);
-        assert_eq!((spans[0].end, spans[1].start), (920.0, 920.0));
+        assert_eq!(unsure_end_then_sure_start(1000.0, 920.0), (920.0, 920.0));
         // Within a tenth of a second they are left as placed.
+        assert_eq!(unsure_end_then_sure_start(1000.0, 991.0), (1000.0, 991.0));
+    }
+
+    /// A furi whose end is unsure, then one whose start is sure, at 100 Hz, after
+    /// their boundaries are resolved: that end and that start.
+    fn unsure_end_then_sure_start(end: f64, start: f64) -> (f64, f64) {
+        let (sure, unsure) = (fit(0.01, 0.5), fit(0.3, 0.31));
         let mut spans = vec![
-            span(100.0, 1000.0, [sure, unsure]),
-            span(991.0, 1400.0, [sure, sure]),
+            span(100.0, end, [sure, unsure]),
+            span(start, 1400.0, [sure, sure]),
         ];
-        resolve_neighbours(&mut spans, rate);
-        assert_eq!((spans[0].end, spans[1].start), (1000.0, 991.0));
+        resolve_neighbours(&mut spans, Hz(100.0));
+        if spans[0].end != end {
+            assert!(matches!(
+                spans[0].placings[1],
+                Some(edges::Placing::Neighbour(_))
+            ));
+        }
+        (spans[0].end, spans[1].start)
     }
 
     #[test]
     fn boundaries_placed_a_little_apart_meet_at_the_more_certain() {
-        let rate = Hz(100.0);
-        let (sure, unsure) = (fit(0.01, 0.5), fit(0.3, 0.31));
         // 0.08 s apart: the unsure end moves onto the sure start.
-        let mut spans = vec![
-            span(100.0, 1000.0, [sure, unsure]),
-            span(1008.0, 1400.0, [sure, sure]),
-        ];
-        resolve_neighbours(&mut spans, rate);
-        assert_eq!((spans[0].end, spans[1].start), (1008.0, 1008.0));
-        assert!(matches!(
-            spans[0].placings[1],
-            Some(edges::Placing::Neighbour(_))
-        ));
+        assert_eq!(unsure_end_then_sure_start(1000.0, 1008.0), (1008.0, 1008.0));
         // 0.3 s apart (a ma between them): left as placed.
-        let mut spans = vec![
-            span(100.0, 1000.0, [sure, unsure]),
-            span(1030.0, 1400.0, [sure, sure]),
-        ];
-        resolve_neighbours(&mut spans, rate);
-        assert_eq!((spans[0].end, spans[1].start), (1000.0, 1030.0));
+        assert_eq!(unsure_end_then_sure_start(1000.0, 1030.0), (1000.0, 1030.0));
     }
 }
