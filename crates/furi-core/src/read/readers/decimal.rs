@@ -94,7 +94,7 @@ fn parse_word(bytes: &[u8]) -> Option<(Parts, usize)> {
     let start = usize::from(negative);
     let word = u64::from_le_bytes(bytes[start..start + 8].try_into().ok()?);
     let others = non_digits(word);
-    let point = digit_run(word);
+    let point = first_marked(others);
     if point == 0 || point == 8 {
         return None;
     }
@@ -111,7 +111,7 @@ fn parse_word(bytes: &[u8]) -> Option<(Parts, usize)> {
         return None;
     }
     let after_point = others & !((1u64 << (8 * point + 8)) - 1);
-    let end = (after_point.trailing_zeros() / 8) as usize;
+    let end = first_marked(after_point);
     if after_point == 0 || end == point + 1 {
         return None;
     }
@@ -186,7 +186,13 @@ fn parse_swar(bytes: &[u8]) -> Option<(Parts, usize)> {
 /// How many of a word's bytes, from its first (lowest), are ASCII digits (8: all).
 #[inline(always)]
 fn digit_run(word: u64) -> usize {
-    (non_digits(word).trailing_zeros() / 8) as usize
+    first_marked(non_digits(word))
+}
+
+/// The first (lowest) byte whose high bit `marks` sets (8: none).
+#[inline(always)]
+fn first_marked(marks: u64) -> usize {
+    (marks.trailing_zeros() / 8) as usize
 }
 
 /// The value of a word's first `digits` bytes (1 to 7 ASCII digits, the first the
