@@ -121,14 +121,36 @@ pub struct Search {
 }
 
 impl Search {
-    /// Where the fit may be refined: the window's offsets from `first` (the
-    /// session's first frame or later), the tempos tried.
-    pub(crate) fn bounds(&self, first: i64) -> Bounds {
-        let centre = self.guess.round();
-        Bounds {
-            offsets: (first as f64, centre + self.window as f64),
-            tempos: (self.tempo / TEMPO_SPREAD, self.tempo * TEMPO_SPREAD),
-        }
+    /// The window's offsets, from the session's first frame at the earliest.
+    pub(crate) fn offsets(&self) -> std::ops::RangeInclusive<i64> {
+        let centre = self.guess.round() as i64;
+        let window = self.window as i64;
+        (centre - window).max(0)..=centre + window
+    }
+
+    /// From a grid's best place (`offset`, `tempo` and the `cost` there), the floor
+    /// of the valley of offset and tempo that `cost` makes inside the window and the
+    /// tempos tried ([`valley`]): the simplex's first steps a frame and half a
+    /// tempo step.
+    pub(crate) fn floor_from(
+        &self,
+        cost: &dyn Fn(f64, f64) -> Option<f64>,
+        (offset, tempo, at_best): (i64, f64, f64),
+    ) -> Lowest {
+        let offsets = self.offsets();
+        valley::lowest(
+            cost,
+            Lowest {
+                offset: offset as f64,
+                tempo,
+                cost: at_best,
+            },
+            (1.0, tempo_step().sqrt()),
+            Bounds {
+                offsets: (*offsets.start() as f64, *offsets.end() as f64),
+                tempos: (self.tempo / TEMPO_SPREAD, self.tempo * TEMPO_SPREAD),
+            },
+        )
     }
 }
 
@@ -375,11 +397,10 @@ pub(crate) fn best_tempo_among(
         .min_by(|a, b| a.2.total_cmp(&b.2))
 }
 
-/// The window's offsets tried first, every `stride` from `first`, with their fits.
+/// The window's offsets tried first, every `stride` from its first, with their fits.
 struct Coarse {
     grid: Vec<(i64, Option<Fitted>)>,
     stride: i64,
-    first: i64,
 }
 
 /// Every `stride` offsets across the window (the speeds are smooth over a tenth
@@ -390,23 +411,16 @@ fn coarse_grid(
     edge: Edge,
     search: Search,
 ) -> Coarse {
-    let centre = search.guess.round() as i64;
-    let window = search.window as i64;
     let stride = ((template.series.frames() as f64 * search.tempo / COARSE_STEPS_PER_TEMPLATE)
         .floor() as i64)
         .max(1);
-    let first = (centre - window).max(0);
     // The offsets are independent: on every core.
-    let offsets: Vec<i64> = (first..=centre + window).step_by(stride as usize).collect();
+    let offsets: Vec<i64> = search.offsets().step_by(stride as usize).collect();
     let grid = offsets
         .into_par_iter()
         .map(|x| (x, best_tempo_among(student, template, edge, search, x)))
         .collect();
-    Coarse {
-        grid,
-        stride,
-        first,
-    }
+    Coarse { grid, stride }
 }
 
 /// The share of the grid's offsets, inside the session, where too little of the
@@ -462,24 +476,18 @@ pub fn place(
         return None;
     }
     template_cost(student, template, edge, search.guess.max(0.0), search.tempo)?;
-    let centre = search.guess.round() as i64;
-    let window = search.window as i64;
-    let step = tempo_step();
+    let (first, last) = search.offsets().into_inner();
     let best_tempo_at = |offset: i64| best_tempo_among(student, template, edge, search, offset);
-    let Coarse {
-        grid,
-        stride,
-        first,
-    } = coarse_grid(student, template, edge, search);
+    let Coarse { grid, stride } = coarse_grid(student, template, edge, search);
     let unseen_share = share_unseen(student, template, edge, search.tempo, &grid);
     let mut coarse: Vec<Fitted> = grid.into_iter().filter_map(|(_, fit)| fit).collect();
     coarse.sort_by(|a, b| a.2.total_cmp(&b.2));
     // Basins next to one another share offsets: each is fitted once (a repeat could
     // only tie, which never replaces the best).
-    let mut fitted = vec![false; (centre + window - first + 1).max(0) as usize];
+    let mut fitted = vec![false; (last - first + 1).max(0) as usize];
     let mut best: Option<Fitted> = None;
     for &(around, _, _) in coarse.iter().take(REFINED_BASINS) {
-        let near = (around - stride + 1).max(first)..=(around + stride - 1).min(centre + window);
+        let near = (around - stride + 1).max(first)..=(around + stride - 1).min(last);
         for offset in near {
             let seen = &mut fitted[(offset - first) as usize];
             if std::mem::replace(seen, true) {
@@ -493,15 +501,9 @@ pub fn place(
         }
     }
     let (offset, grid_tempo, grid_cost) = best?;
-    let floor = valley::lowest(
+    let floor = search.floor_from(
         &|x, tempo| template_cost(student, template, edge, x, tempo).map(f64::from),
-        Lowest {
-            offset: offset as f64,
-            tempo: grid_tempo,
-            cost: f64::from(grid_cost),
-        },
-        (1.0, step.sqrt()),
-        search.bounds(first),
+        (offset, grid_tempo, f64::from(grid_cost)),
     );
     let frame = floor.offset;
     let rival_beyond = search.rival_frames;

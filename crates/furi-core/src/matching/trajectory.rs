@@ -11,8 +11,7 @@
 //! moves less far fits best a little early or late), so this decides only where the
 //! profile could not.
 
-use super::boundary::{Edge, Profile, Search, sample, tempo_step, tempos_around};
-use super::valley::{self, Lowest};
+use super::boundary::{Edge, Profile, Search, sample, tempos_around};
 
 /// The profile cannot decide when its best place more than
 /// [`super::boundary::RIVAL_S`] away fits less than this many times worse again
@@ -108,11 +107,9 @@ pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
     if poses.template.series.frames() < 2 || poses.dims == 0 || search.tempo <= 0.0 {
         return None;
     }
-    let centre = search.guess.round() as i64;
-    let window = search.window as i64;
     let mean = mean_pose(poses);
     let mut best: Option<(i64, f64, f64)> = None;
-    for x in (centre - window).max(0)..=centre + window {
+    for x in search.offsets() {
         for tempo in tempos_around(search.tempo) {
             if let Some(cost) =
                 misfit(poses, &mean, edge, x as f64, tempo).filter(|c| c.is_finite())
@@ -122,20 +119,10 @@ pub fn place(poses: &Poses<'_>, edge: Edge, search: Search) -> Option<f64> {
             }
         }
     }
-    let (x, grid_tempo, grid_cost) = best?;
     // Along the valley of offset and tempo to its floor, as the movement profile's:
     // a tempo a step off moves the best offset with it, and would not scale with
     // the take's.
-    let floor = valley::lowest(
-        &|x, tempo| misfit(poses, &mean, edge, x, tempo),
-        Lowest {
-            offset: x as f64,
-            tempo: grid_tempo,
-            cost: grid_cost,
-        },
-        (1.0, tempo_step().sqrt()),
-        search.bounds((centre - window).max(0)),
-    );
+    let floor = search.floor_from(&|x, tempo| misfit(poses, &mean, edge, x, tempo), best?);
     Some(floor.offset)
 }
 
