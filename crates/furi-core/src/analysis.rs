@@ -493,8 +493,15 @@ const GAP_MET_S: f64 = 0.1;
 
 /// Found furi whose spans overlap by more than [`OVERLAP_SLACK_S`] (the placement's
 /// first-pass spans never overlap) have at least one boundary wrong, and those less
-/// than [`GAP_MET_S`] apart meet: the less certain of the two boundaries is moved
-/// onto the other (contiguous furi meet there), placed by its neighbour.
+/// than [`GAP_MET_S`] apart meet (contiguous furi meet there): both boundaries move
+/// to one place between them, weighted by the odds of each being right
+/// ([`confidence::boundary_certainty`]), and the less certain is then placed by its
+/// neighbour. Weighted rather than onto the more certain alone: two boundaries about
+/// as certain would otherwise jump from one to the other as the certainties cross,
+/// between two takes of one dance played at other tempos. Chosen on the large dev
+/// split against the more certain alone, a mean by certainty and by the odds squared
+/// and to the fourth: by the odds, the real cuts' median went from 0.0169 to 0.0133 s
+/// and the synthetic one from 0.0131 to 0.0126 s, with no maximum worse.
 fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
     let (slack, gap) = (OVERLAP_SLACK_S * rate.0, GAP_MET_S * rate.0);
     let mut order: Vec<usize> = (0..spans.len()).collect();
@@ -502,6 +509,10 @@ fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
     let certainty = |p: Option<edges::Placing>| {
         p.and_then(edges::Placing::fit)
             .map_or(0.0, |fit| confidence::boundary_certainty(&fit))
+    };
+    let neighbour = |p: Option<edges::Placing>| {
+        p.and_then(edges::Placing::fit)
+            .map(edges::Placing::Neighbour)
     };
     for pair in order.windows(2) {
         let (a, b) = (pair[0], pair[1]);
@@ -512,20 +523,36 @@ fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
             continue;
         }
         let (end_a, start_b) = (spans[a].placings[1], spans[b].placings[0]);
-        let neighbour = |p: Option<edges::Placing>| {
-            p.and_then(edges::Placing::fit)
-                .map(edges::Placing::Neighbour)
+        let (certain_a, certain_b) = (certainty(end_a), certainty(start_b));
+        let inside = |at: f64| spans[a].start < at && at < spans[b].end;
+        let weighted = meeting_place((spans[a].end, certain_a), (spans[b].start, certain_b));
+        let more_certain = if certain_a >= certain_b {
+            spans[a].end
+        } else {
+            spans[b].start
         };
-        if certainty(end_a) >= certainty(start_b) {
-            if spans[a].end < spans[b].end {
-                spans[b].start = spans[a].end;
-                spans[b].placings[0] = neighbour(end_a);
-            }
-        } else if spans[b].start > spans[a].start {
-            spans[a].end = spans[b].start;
+        let Some(meet) = [weighted, more_certain].into_iter().find(|&at| inside(at)) else {
+            continue;
+        };
+        spans[a].end = meet;
+        spans[b].start = meet;
+        if certain_a >= certain_b {
+            spans[b].placings[0] = neighbour(end_a);
+        } else {
             spans[a].placings[1] = neighbour(start_b);
         }
     }
+}
+
+/// Where two boundaries (frame, certainty) meet: their mean weighted by the odds of
+/// each certainty (one with no fit, certainty 0, weighs nothing against one with).
+fn meeting_place((at_a, certain_a): (f64, f64), (at_b, certain_b): (f64, f64)) -> f64 {
+    let odds = |c: f64| {
+        let c = c.clamp(1e-9, 1.0 - 1e-9);
+        c / (1.0 - c)
+    };
+    let (weight_a, weight_b) = (odds(certain_a), odds(certain_b));
+    (weight_a * at_a + weight_b * at_b) / (weight_a + weight_b)
 }
 
 /// One placed instance of a furi: its boundaries placed at the full rate, then its
@@ -955,7 +982,7 @@ mod tests {
     }
 
     #[test]
-    fn of_two_crossing_boundaries_the_less_certain_moves_onto_the_other() {
+    fn of_two_crossing_boundaries_the_less_certain_moves_near_the_other() {
         let rate = Hz(100.0);
         let (sure, unsure) = (fit(0.01, 0.5), fit(0.3, 0.31));
         // The second furi's start, unsure, 0.8 s before the first's end, sure.
@@ -965,14 +992,20 @@ mod tests {
         ];
         spans.push(span(920.0, 1400.0, [unsure, sure]));
         resolve_neighbours(&mut spans, rate);
-        assert_eq!(spans[2].start, 1000.0);
+        assert_eq!(spans[2].start, spans[1].end, "they meet");
+        assert!(
+            (995.0..1000.0).contains(&spans[1].end),
+            "near the sure one: {}",
+            spans[1].end
+        );
         assert!(matches!(
             spans[2].placings[0],
             Some(edges::Placing::Neighbour(_))
         ));
-        assert_eq!(spans[1].end, 1000.0, "the sure one stays");
         // The other way round: the end is the one that yields.
-        assert_eq!(unsure_end_then_sure_start(1000.0, 920.0), (920.0, 920.0));
+        let (end, start) = unsure_end_then_sure_start(1000.0, 920.0);
+        assert_eq!(end, start);
+        assert!((920.0..925.0).contains(&end), "{end}");
         // Within a tenth of a second they are left as placed.
         assert_eq!(unsure_end_then_sure_start(1000.0, 991.0), (1000.0, 991.0));
     }
@@ -996,10 +1029,23 @@ mod tests {
     }
 
     #[test]
-    fn boundaries_placed_a_little_apart_meet_at_the_more_certain() {
-        // 0.08 s apart: the unsure end moves onto the sure start.
-        assert_eq!(unsure_end_then_sure_start(1000.0, 1008.0), (1008.0, 1008.0));
+    fn boundaries_placed_a_little_apart_meet_near_the_more_certain() {
+        // 0.08 s apart: the unsure end moves near the sure start.
+        let (end, start) = unsure_end_then_sure_start(1000.0, 1008.0);
+        assert_eq!(end, start);
+        assert!((1007.0..1008.0).contains(&end), "{end}");
         // 0.3 s apart (a ma between them): left as placed.
         assert_eq!(unsure_end_then_sure_start(1000.0, 1030.0), (1000.0, 1030.0));
+    }
+
+    #[test]
+    fn boundaries_meet_by_the_odds_of_their_certainties() {
+        assert_eq!(meeting_place((1000.0, 0.9), (1010.0, 0.9)), 1005.0);
+        // Odds 9 against odds 1: a tenth of the way from the surer one.
+        let at = meeting_place((1000.0, 0.9), (1010.0, 0.5));
+        assert!((at - 1001.0).abs() < 1e-9, "{at}");
+        // A boundary with no fit weighs nothing.
+        let at = meeting_place((1000.0, 0.0), (1010.0, 0.6));
+        assert!((at - 1010.0).abs() < 1e-6, "{at}");
     }
 }
