@@ -201,11 +201,63 @@ fn first_marked(marks: u64) -> usize {
 fn digits_value(word: u64, digits: usize) -> u64 {
     let values = word.wrapping_sub(0x3030_3030_3030_3030) & ((1u64 << (8 * digits)) - 1);
     // Leading zeros in front: the digits move to the word's last bytes.
-    let v = values << (8 * (8 - digits));
+    eight_digits(values << (8 * (8 - digits)))
+}
+
+/// The value of eight digit values (0 to 9, one a byte, the first the most
+/// significant), by Lemire's multiplications.
+#[inline(always)]
+fn eight_digits(v: u64) -> u64 {
     let v = v.wrapping_mul(10).wrapping_add(v >> 8);
     let low = (v & 0x0000_00FF_0000_00FF).wrapping_mul(0x000F_4240_0000_0064);
     let high = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(0x0000_2710_0000_0001);
     low.wrapping_add(high) >> 32
+}
+
+/// The plain decimal `-?[0-9]*(.[0-9]+)?` (a digit on both sides of a point) that
+/// is all of `line[start..end]`, where the caller already knows the cell's end (a
+/// separator found beforehand): read from the one word of the line's eight bytes
+/// that end where the cell does, the cell's bytes being its last ones, so that
+/// neither its end nor its point needs a search of its own. At most eight bytes
+/// after the sign and at least eight bytes into the line; `None` for anything else.
+#[inline(always)]
+pub(crate) fn parse_cell_ending(line: &[u8], start: usize, end: usize) -> Option<Parts> {
+    let negative = line.get(start) == Some(&b'-');
+    let len = end.checked_sub(start + usize::from(negative))?;
+    if len == 0 || len > 8 || end < 8 {
+        return None;
+    }
+    let word = u64::from_le_bytes(line.get(end - 8..end)?.try_into().ok()?);
+    // The cell's bytes are the word's last `len`.
+    let cell = u64::MAX << (8 * (8 - len));
+    let others = non_digits(word) & cell;
+    // Exclusive or, not subtraction: the point byte must not borrow from a digit's.
+    let values = (word ^ 0x3030_3030_3030_3030) & cell;
+    if others == 0 {
+        let parts = Parts {
+            mantissa: eight_digits(values),
+            decimals: 0,
+            negative,
+        };
+        return Some(parts);
+    }
+    let point = first_marked(others);
+    let first = 8 - len;
+    if others.count_ones() != 1
+        || (word >> (8 * point)) as u8 != b'.'
+        || point <= first
+        || point == 7
+    {
+        return None;
+    }
+    // The bytes before the point move up a byte, over it.
+    let before = (1u64 << (8 * point)) - 1;
+    let values = ((values & before) << 8) | (values & (u64::MAX << (8 * point + 8)));
+    Some(Parts {
+        mantissa: eight_digits(values),
+        decimals: (7 - point) as u8,
+        negative,
+    })
 }
 
 /// The plain decimal parser, a byte at a time.
@@ -360,6 +412,68 @@ mod tests {
         assert_eq!(digit_run(u64::from_le_bytes(*b"1234.5,x")), 4);
         assert_eq!(digits_value(u64::from_le_bytes(*b"1234.5,x"), 4), 1234);
         assert_eq!(digits_value(u64::from_le_bytes(*b"9876543,"), 7), 9_876_543);
+    }
+
+    #[test]
+    fn a_cell_read_from_its_end_agrees_with_the_byte_at_a_time_parser() {
+        let mut state = 0x6a09_e667_f3bc_c908u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let alphabet = b"0123456789.-e+ \t/:";
+        let mut read = 0;
+        for _ in 0..300_000 {
+            let len = (next() % 11) as usize;
+            let cell: Vec<u8> = (0..len)
+                .map(|_| {
+                    let r = next();
+                    if r % 4 == 0 {
+                        alphabet[(r >> 8) as usize % alphabet.len()]
+                    } else {
+                        b'0' + (r >> 8) as u8 % 10
+                    }
+                })
+                .collect();
+            // Bytes of other cells before it, which the word it is read from holds.
+            let mut line = b"-9.87654,".to_vec();
+            let start = line.len();
+            line.extend_from_slice(&cell);
+            let end = line.len();
+            let whole = parse_scalar(&cell).filter(|&(_, used)| used == cell.len());
+            match parse_cell_ending(&line, start, end) {
+                Some(parts) => {
+                    read += 1;
+                    assert_eq!(
+                        Some(parts.value().to_bits()),
+                        whole.map(|(p, _)| p.value().to_bits()),
+                        "{}",
+                        String::from_utf8_lossy(&cell)
+                    );
+                }
+                // Refused: not a plain decimal, or longer than a word after its sign.
+                None => assert!(
+                    whole.is_none() || cell.len() - usize::from(cell[0] == b'-') > 8,
+                    "{}",
+                    String::from_utf8_lossy(&cell)
+                ),
+            }
+        }
+        assert!(read > 10_000, "{read}");
+        let at_end = |cell: &str| {
+            let line = format!("0,1,2,3,4,{cell}");
+            parse_cell_ending(line.as_bytes(), line.len() - cell.len(), line.len())
+                .map(Parts::value)
+        };
+        assert_eq!(at_end("-1632.3"), Some(-1632.3));
+        assert_eq!(at_end("0.008333"), Some(0.008333));
+        assert_eq!(at_end("12345678"), Some(12_345_678.0));
+        assert_eq!(at_end("-0.0").map(f64::to_bits), Some((-0.0f64).to_bits()));
+        for refused in ["", "-", ".5", "1.", "1.2.3", "123456789", "1e5", " 1"] {
+            assert_eq!(at_end(refused), None, "{refused}");
+        }
     }
 
     #[test]

@@ -158,6 +158,9 @@ fn parse_row(
 /// parses a cell. NaN for a missing sample.
 #[inline(always)]
 fn cell(line: &[u8], start: usize, end: usize) -> Option<Parts> {
+    if let Some(parts) = decimal::parse_cell_ending(line, start, end) {
+        return Some(parts);
+    }
     match decimal::parse_parts_prefix(&line[start..]) {
         Some((parts, used)) if used == end - start => Some(parts),
         _ => Some(Parts::exact(parse_cell(&line[start..end], 0, 0).ok()?)),
