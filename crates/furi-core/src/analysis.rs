@@ -1047,5 +1047,15 @@ mod tests {
         // A boundary with no fit weighs nothing.
         let at = meeting_place((1000.0, 0.0), (1010.0, 0.6));
         assert!((at - 1010.0).abs() < 1e-6, "{at}");
+        // As one certainty grows past the other the place moves towards it a little
+        // at a time, never by a jump (two takes of one dance differ a little): by
+        // less than a tenth of a frame for a thousandth of certainty.
+        let mut last = meeting_place((1000.0, 0.5), (1010.0, 0.9));
+        for step in 1..=499 {
+            let certain_a = 0.5 + f64::from(step) * 0.001;
+            let at = meeting_place((1000.0, certain_a), (1010.0, 0.9));
+            assert!(at <= last && last - at < 0.1, "{certain_a}: {last} -> {at}");
+            last = at;
+        }
     }
 }
