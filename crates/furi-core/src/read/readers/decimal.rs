@@ -370,28 +370,41 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_word_at_a_time_parser_agrees_with_the_byte_at_a_time_one() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
+    /// Marsaglia's xorshift from `state`: the same numbers on every machine.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             state
-        };
-        let alphabet = b"0123456789.-,e+ \t\n/:";
+        }
+    }
+
+    /// Up to `longest - 1` bytes: digits, and one byte in `one_in` from `alphabet`.
+    fn random_text(
+        next: &mut impl FnMut() -> u64,
+        longest: u64,
+        alphabet: &[u8],
+        one_in: u64,
+    ) -> Vec<u8> {
+        let len = (next() % longest) as usize;
+        (0..len)
+            .map(|_| {
+                let r = next();
+                if r.is_multiple_of(one_in) {
+                    alphabet[(r >> 8) as usize % alphabet.len()]
+                } else {
+                    b'0' + (r >> 8) as u8 % 10
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_word_at_a_time_parser_agrees_with_the_byte_at_a_time_one() {
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         for _ in 0..300_000 {
-            let len = (next() % 20) as usize;
-            let mut text: Vec<u8> = (0..len)
-                .map(|_| {
-                    let r = next();
-                    if r % 3 == 0 {
-                        alphabet[(r >> 8) as usize % alphabet.len()]
-                    } else {
-                        b'0' + (r >> 8) as u8 % 10
-                    }
-                })
-                .collect();
+            let mut text = random_text(&mut next, 20, b"0123456789.-,e+ \t\n/:", 3);
             text.extend_from_slice(b",0.5,-12.25,7,\n");
             assert_eq!(
                 parse_f64_prefix(&text).map(|(v, n)| (v.to_bits(), n)),
@@ -416,27 +429,10 @@ mod tests {
 
     #[test]
     fn a_cell_read_from_its_end_agrees_with_the_byte_at_a_time_parser() {
-        let mut state = 0x6a09_e667_f3bc_c908u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let alphabet = b"0123456789.-e+ \t/:";
+        let mut next = xorshift(0x6a09_e667_f3bc_c908);
         let mut read = 0;
         for _ in 0..300_000 {
-            let len = (next() % 11) as usize;
-            let cell: Vec<u8> = (0..len)
-                .map(|_| {
-                    let r = next();
-                    if r % 4 == 0 {
-                        alphabet[(r >> 8) as usize % alphabet.len()]
-                    } else {
-                        b'0' + (r >> 8) as u8 % 10
-                    }
-                })
-                .collect();
+            let cell = random_text(&mut next, 11, b"0123456789.-e+ \t/:", 4);
             // Bytes of other cells before it, which the word it is read from holds.
             let mut line = b"-9.87654,".to_vec();
             let start = line.len();
@@ -505,11 +501,9 @@ mod tests {
         let midpoint = "1.000000059604644775390625";
         assert!(parse_f64_prefix(midpoint.as_bytes()).is_none()); // 25 digits
         // A random sweep: wherever the fast path answers, it agrees with fast-float.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         for _ in 0..200_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = next();
             let digits = (state % 9_999_999_999) as i64 - 4_999_999_999;
             let decimals = (state >> 40) as usize % 9;
             let text = format!("{}", digits as f64 / 10f64.powi(decimals as i32));
