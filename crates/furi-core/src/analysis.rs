@@ -501,7 +501,8 @@ const GAP_MET_S: f64 = 0.1;
 /// between two takes of one dance played at other tempos. Chosen on the large dev
 /// split against the more certain alone, a mean by certainty and by the odds squared
 /// and to the fourth: by the odds, the real cuts' median went from 0.0169 to 0.0133 s
-/// and the synthetic one from 0.0131 to 0.0126 s, with no maximum worse.
+/// and the synthetic one from 0.0131 to 0.0126 s, the maxima the same to a
+/// millisecond.
 fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
     let (slack, gap) = (OVERLAP_SLACK_S * rate.0, GAP_MET_S * rate.0);
     let mut order: Vec<usize> = (0..spans.len()).collect();
