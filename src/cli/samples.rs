@@ -60,10 +60,15 @@ pub(crate) struct MakeCorpusArgs {
     /// Real-motion cases per real take, instead of the corpus's three.
     #[arg(long, value_name = "N", conflicts_with = "small", value_parser = clap::value_parser!(u32).range(1..=50))]
     pub real_cases: Option<u32>,
+    /// Short pauses between furi: a ma of 0.1-0.35 s and a hold of 0.1-0.3 s
+    /// instead of 0.4-1.2 s and 0.2-0.8 s (the stories otherwise the same): another
+    /// shape to try a boundary rule on, which a cut and a short ma must not fool.
+    #[arg(long)]
+    pub short_pauses: bool,
 }
 
 pub(super) fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
-    use furi::synth::corpus::{Size, Split, write_corpus_with_takes};
+    use furi::synth::corpus::{Pauses, Shape, Size, Split, write_corpus_shaped};
     let real = args.real.clone().unwrap_or_else(|| {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real")
     });
@@ -79,7 +84,15 @@ pub(super) fn run_corpus(args: &MakeCorpusArgs) -> anyhow::Result<ExitCode> {
             continue;
         }
         let dir = args.out.join(split.name());
-        let written = write_corpus_with_takes(&dir, split, size, &real, args.teacher_takes)
+        let shape = Shape {
+            teacher_takes: args.teacher_takes,
+            pauses: if args.short_pauses {
+                Pauses::Short
+            } else {
+                Pauses::Corpus
+            },
+        };
+        let written = write_corpus_shaped(&dir, split, size, &real, shape)
             .map_err(|e| anyhow::anyhow!("{}: cannot write the corpus: {e}", dir.display()))?;
         say_written(&written, &dir);
     }

@@ -7,7 +7,7 @@
 
 use furi::analysis::Options;
 use furi::evaluation::{Evaluation, evaluate};
-use furi::synth::corpus::{Size, Split, write_corpus};
+use furi::synth::corpus::{Pauses, Shape, Size, Split, write_corpus, write_corpus_shaped};
 use std::path::Path;
 
 fn evaluated(split: Split) -> Evaluation {
@@ -137,4 +137,55 @@ fn the_substituted_and_skipped_furi_are_absent() {
     assert!(short.len() >= 4, "{short:?}");
     let false_found = e.instances.iter().filter(|i| i.outcome == "false").count();
     assert_eq!(false_found, 0);
+}
+
+/// The gaps between one furi's end and the next one's start in every synthetic
+/// session of a split written with `pauses` (two stories, no real cases), with the
+/// sessions' furi, and the folder (kept alive).
+fn pauses_of(pauses: Pauses) -> (Vec<f64>, Vec<Vec<String>>, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    let size = Size {
+        stories: 2,
+        real_cases: 0,
+    };
+    let shape = Shape {
+        teacher_takes: 1,
+        pauses,
+    };
+    write_corpus_shaped(dir.path(), Split::Dev, size, &real, shape).unwrap();
+    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let mut gaps = Vec::new();
+    let mut furi = Vec::new();
+    for s in &truth.sessions {
+        let mut spans: Vec<(f64, f64)> = s.furi.iter().map(|f| (f.start.0, f.end.0)).collect();
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        gaps.extend(spans.windows(2).map(|w| w[1].0 - w[0].1));
+        furi.push(s.furi.iter().map(|f| f.name.clone()).collect());
+    }
+    (gaps, furi, dir)
+}
+
+#[test]
+fn short_pauses_keep_the_stories_and_are_found_as_well() {
+    let (corpus_gaps, corpus_furi, _kept) = pauses_of(Pauses::Corpus);
+    let (gaps, furi, dir) = pauses_of(Pauses::Short);
+    assert_eq!(furi, corpus_furi, "the same sessions, the same furi");
+    // The corpus's ma last 0.4-1.2 s; the short ones 0.1-0.35 s and their holds
+    // 0.1-0.3 s; a repositioning step takes more than 1.5 s in both.
+    let between = |gaps: &[f64], a: f64, b: f64| gaps.iter().filter(|&&g| a < g && g < b).count();
+    assert!(between(&corpus_gaps, 0.4, 1.3) > 0, "{corpus_gaps:?}");
+    assert_eq!(between(&gaps, 0.36, 1.4), 0, "{gaps:?}");
+    assert!(between(&gaps, 0.05, 0.36) > 0, "{gaps:?}");
+    let e = evaluate(dir.path(), &Options::default()).unwrap();
+    assert!(e.errors.is_empty(), "{:?}", e.errors);
+    let o = &e.overall;
+    assert_eq!((o.presence_precision, o.presence_recall), (1.0, 1.0));
+    assert!(
+        o.median_abs_boundary_error_s <= 1.0 / 60.0,
+        "median {}",
+        o.median_abs_boundary_error_s
+    );
+    confidence_keeps_its_promise(&e);
+    assert!(large_errors_are_doubted(&e) >= 20);
 }

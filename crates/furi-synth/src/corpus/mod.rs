@@ -22,6 +22,9 @@
 //!   Phoenix dance and the Xsens take; `test` cuts the Xsens take at other points and
 //!   the Motive tennis serve, which `dev` never sees.
 //!
+//! With [`Pauses::Short`] (`--short-pauses`) the ma and holds between furi are short,
+//! the stories otherwise the same.
+//!
 //! Truth is the continuous time (microseconds) of each furi's first and last key in
 //! the student's take, not snapped to frames.
 
@@ -86,6 +89,34 @@ impl Size {
     };
 }
 
+/// How long what students do between two furi lasts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pauses {
+    /// The corpus's own: a ma of 0.4-1.2 s, a hold of 0.2-0.8 s.
+    #[default]
+    Corpus,
+    /// A ma of 0.1-0.35 s, a hold of 0.1-0.3 s: between two furi the student is
+    /// hardly apart from a cut, which a boundary rule must not mistake for one. The
+    /// same draws as [`Pauses::Corpus`], so the stories are otherwise the same.
+    Short,
+}
+
+impl Pauses {
+    fn ma_s(self) -> (f64, f64) {
+        match self {
+            Pauses::Corpus => (0.4, 1.2),
+            Pauses::Short => (0.1, 0.35),
+        }
+    }
+
+    fn hold_s(self) -> (f64, f64) {
+        match self {
+            Pauses::Corpus => (0.2, 0.8),
+            Pauses::Short => (0.1, 0.3),
+        }
+    }
+}
+
 /// The rates teacher and student files are captured at.
 const RATES: [f64; 3] = [60.0, 100.0, 120.0];
 
@@ -99,6 +130,7 @@ struct StoryPlan {
     /// Whether everybody stops at every key of this story (else they flow through).
     rests_at_keys: bool,
     seed: u64,
+    pauses: Pauses,
 }
 
 impl StoryPlan {
@@ -113,7 +145,7 @@ impl StoryPlan {
     }
 }
 
-fn story_plan(split: Split, index: usize) -> StoryPlan {
+fn story_plan(split: Split, index: usize, pauses: Pauses) -> StoryPlan {
     let seed = fnv1a(&format!("corpus {} story {index}", split.name()));
     let mut rng = Rng::derive(seed, "story");
     let count = 3 + rng.below(2);
@@ -137,6 +169,7 @@ fn story_plan(split: Split, index: usize) -> StoryPlan {
         story_toml: index.is_multiple_of(2),
         rests_at_keys: index % 3 == 2,
         seed,
+        pauses,
     }
 }
 
@@ -211,15 +244,17 @@ fn dancing(dancer: &Dancer, furi: &Furi, rng: &mut Rng) -> Dancing {
 }
 
 /// What the student does between two furi.
-fn between(builder: &mut FlowBuilder, rng: &mut Rng) {
+fn between(builder: &mut FlowBuilder, rng: &mut Rng, pauses: Pauses) {
     let kind = rng.uniform();
     if kind < 0.35 {
         // Straight on: the next furi starts as this one ends, without stopping.
     } else if kind < 0.7 {
-        let seconds = rng.range(0.4, 1.2);
+        let (shortest, longest) = pauses.ma_s();
+        let seconds = rng.range(shortest, longest);
         builder.ma(rng, seconds);
     } else if kind < 0.85 {
-        builder.hold(rng.range(0.2, 0.8));
+        let (shortest, longest) = pauses.hold_s();
+        builder.hold(rng.range(shortest, longest));
     } else {
         builder.hold(rng.range(0.3, 0.8));
         let (distance, direction) = (
@@ -411,7 +446,7 @@ fn render_session(
         };
         builder.furi(furi, &dancing(dancer, furi, &mut rng));
         if i + 1 < order.len() {
-            between(&mut builder, &mut rng);
+            between(&mut builder, &mut rng, plan.pauses);
         }
     }
     builder.hold(rng.range(0.8, 1.5));
@@ -464,8 +499,9 @@ struct Files {
     teacher: Vec<TeacherTruth>,
 }
 
-fn synthetic_story(split: Split, index: usize, teacher_takes: u32) -> io::Result<Files> {
-    let plan = story_plan(split, index);
+fn synthetic_story(split: Split, index: usize, shape: Shape) -> io::Result<Files> {
+    let plan = story_plan(split, index, shape.pauses);
+    let teacher_takes = shape.teacher_takes;
     let mut files = Vec::new();
     let mut teacher = Vec::new();
     let mut rendered: Vec<(Recording, TruthSpan)> = plan
@@ -630,9 +666,32 @@ pub fn write_corpus_with_takes(
     real_dir: &Path,
     teacher_takes: u32,
 ) -> io::Result<Vec<PathBuf>> {
+    let shape = Shape {
+        teacher_takes,
+        pauses: Pauses::Corpus,
+    };
+    write_corpus_shaped(dir, split, size, real_dir, shape)
+}
+
+/// What the synthetic stories are made of beyond their number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shape {
+    /// Takes of every teacher furi (see [`write_corpus_with_takes`]).
+    pub teacher_takes: u32,
+    pub pauses: Pauses,
+}
+
+/// [`write_corpus`] with the synthetic stories shaped by `shape`.
+pub fn write_corpus_shaped(
+    dir: &Path,
+    split: Split,
+    size: Size,
+    real_dir: &Path,
+    shape: Shape,
+) -> io::Result<Vec<PathBuf>> {
     let mut parts = Vec::new();
     for index in 0..size.stories {
-        parts.push(synthetic_story(split, index, teacher_takes)?);
+        parts.push(synthetic_story(split, index, shape)?);
     }
     if size.real_cases > 0 {
         parts.push(real_cases(split, size, real_dir)?);
