@@ -482,7 +482,7 @@ const OVERLAP_SLACK_S: f64 = 0.1;
 
 /// Two found furi this close apart, with a gap between them, meet: where the student
 /// flows from one into the next the two boundaries are one moment, placed twice,
-/// and the less certain one is moved onto the other. Tried on the large dev split
+/// and both move to one place between them ([`resolve_neighbours`]). Tried on the large dev split
 /// at 0.05, 0.1, 0.15 and 0.2 s: at 0.1 s 12 boundaries came nearer the truth by
 /// more than 0.02 s and 3 went further (the real cuts' median 0.0174 to 0.0169 s);
 /// 0.15 s did as well; at 0.2 s a furi with a short ma before the next was shown at
@@ -527,7 +527,8 @@ fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
         let (certain_a, certain_b) = (certainty(end_a), certainty(start_b));
         let inside = |at: f64| spans[a].start < at && at < spans[b].end;
         let weighted = meeting_place((spans[a].end, certain_a), (spans[b].start, certain_b));
-        let more_certain = if certain_a >= certain_b {
+        let a_surer = certain_a >= certain_b;
+        let more_certain = if a_surer {
             spans[a].end
         } else {
             spans[b].start
@@ -537,7 +538,7 @@ fn resolve_neighbours(spans: &mut [FoundSpan], rate: Hz) {
         };
         spans[a].end = meet;
         spans[b].start = meet;
-        if certain_a >= certain_b {
+        if a_surer {
             spans[b].placings[0] = neighbour(end_a);
         } else {
             spans[a].placings[1] = neighbour(start_b);

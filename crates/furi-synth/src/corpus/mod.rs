@@ -90,10 +90,9 @@ impl Size {
 }
 
 /// How long what students do between two furi lasts.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pauses {
     /// The corpus's own: a ma of 0.4-1.2 s, a hold of 0.2-0.8 s.
-    #[default]
     Corpus,
     /// A ma of 0.1-0.35 s, a hold of 0.1-0.3 s: between two furi the student is
     /// hardly apart from a cut, which a boundary rule must not mistake for one. The
@@ -678,6 +677,7 @@ pub fn write_corpus_with_takes(
 pub struct Shape {
     /// Takes of every teacher furi (see [`write_corpus_with_takes`]).
     pub teacher_takes: u32,
+    /// How long what students do between two furi lasts.
     pub pauses: Pauses,
 }
 

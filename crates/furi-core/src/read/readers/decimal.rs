@@ -214,7 +214,7 @@ fn eight_digits(v: u64) -> u64 {
     low.wrapping_add(high) >> 32
 }
 
-/// The plain decimal `-?[0-9]*(.[0-9]+)?` (a digit on both sides of a point) that
+/// The plain decimal `-?[0-9]+(.[0-9]+)?` that
 /// is all of `line[start..end]`, where the caller already knows the cell's end (a
 /// separator found beforehand): read from the one word of the line's eight bytes
 /// that end where the cell does, the cell's bytes being its last ones, so that

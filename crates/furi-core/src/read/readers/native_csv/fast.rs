@@ -153,9 +153,10 @@ fn parse_row(
     Some(cells[0].value())
 }
 
-/// The cell `line[start..end]`: a plain decimal read from the line (whose bytes
-/// after the cell the word parser may look at), else as the csv-crate reader
-/// parses a cell. NaN for a missing sample.
+/// The cell `line[start..end]`: a plain decimal read from the word that ends where
+/// the cell does, else from the line onwards (whose bytes after the cell the word
+/// parser may look at), else as the csv-crate reader parses a cell. NaN for a
+/// missing sample.
 #[inline(always)]
 fn cell(line: &[u8], start: usize, end: usize) -> Option<Parts> {
     if let Some(parts) = decimal::parse_cell_ending(line, start, end) {
