@@ -197,6 +197,43 @@ fn sample_boundaries_scale_with_the_tempo() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The plainest change of all: none. Each teacher file of the samples, analysed as
+/// a session, holds her furi where her story.toml says it is. Her speeds near a
+/// boundary are measured as a student's are, over both sides of it: measured over
+/// her furi's frames alone they seemed to move sooner (and stop later), and her own
+/// take's furi was placed a third of a frame inside its span.
+#[test]
+fn a_teachers_own_take_gives_back_her_span() {
+    let samples = crate::util::samples();
+    let mut checked = 0;
+    for story_dir in ["fuji_musume", "haru_no_umi"] {
+        let dir = samples.join("teacher").join(story_dir);
+        let story = load_story(&dir, &Options::default()).unwrap();
+        for reference in &story.references {
+            let report =
+                analyze_session(&reference.file, &story, &Options::default(), &mut |_| true)
+                    .unwrap();
+            let found: Vec<_> = report.furi.iter().filter(|f| f.present).collect();
+            assert_eq!(found.len(), 1, "{}: {found:?}", reference.file.display());
+            let frame = 1.0 / reference.rate().0;
+            let (start, end) = (reference.start().0, reference.end().0);
+            assert_eq!(found[0].name, reference.name);
+            for (what, got, want) in [
+                ("start", found[0].start_s, start),
+                ("end", found[0].end_s, end),
+            ] {
+                assert!(
+                    (got - want).abs() < 0.1 * frame,
+                    "{} {what}: {got:.4} s, her span {want:.4} s",
+                    reference.file.display()
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6);
+}
+
 #[test]
 fn corpus_boundaries_stay_as_close_as_measured() {
     let dir = tempfile::tempdir().unwrap();

@@ -391,6 +391,22 @@ fn teacher_frames(reference: &Reference, rate: Hz) -> TeacherFrames {
     }
 }
 
+/// The speed of each part over the teacher's furi, fitted over the same window as
+/// the student's: on both sides of her boundaries where her file goes on beyond them.
+/// The student's speeds at a boundary are fitted over her frames on both sides of it;
+/// a teacher's fitted over her furi's frames only would, within half a window of the
+/// boundary, be slopes over the frames inside it alone, which belong to a later
+/// moment (an earlier, before the end): she would seem to move sooner after her start
+/// than she does, and the student's start would be placed late by it.
+fn speeds_at_the_furi(reference: &Reference, set: &FeatureSet) -> Features {
+    let body = &reference.prepared.body;
+    let span = reference.span.range();
+    let reach = features::speed_half_window(reference.rate());
+    let around = span.start.saturating_sub(reach)..(span.end + reach).min(body.frame_count());
+    let speeds = features::speeds(&features::compute_range(body, set, around.clone()), set);
+    speeds.slice(span.start - around.start..span.end - around.start)
+}
+
 /// What the teacher's boundaries are placed by, from her furi's own features `own`
 /// and those at the session's rate, `full` (at `frames`).
 fn teacher_edges(
@@ -404,7 +420,7 @@ fn teacher_edges(
     let body = &reference.prepared.body;
     let standing_frames = reference.rate().frames_in(options.standing).0.max(1);
     let standing_features = features::compute_range(body, set, 0..standing_frames);
-    let own_speeds = features::speeds(own, set);
+    let own_speeds = speeds_at_the_furi(reference, set);
     let parts = set.parts();
     let start =
         edges::TeacherEdge::new(full, &own_speeds.sampled_at(rate, frames.forwards()), parts);

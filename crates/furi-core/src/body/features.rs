@@ -309,7 +309,7 @@ pub(crate) fn speeds(features: &Features, set: &FeatureSet) -> Features {
     let dims = features.dims;
     let extra = dims - parts * 3;
     let out_dims = parts + extra;
-    let k = ((SPEED_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
+    let k = speed_half_window(features.rate);
     let window = |i: usize| (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
     let mut data = vec![0.0f32; n * out_dims];
     // Frames are independent: on every core.
@@ -416,6 +416,11 @@ pub(crate) fn pose_noise(features: &Features, set: &FeatureSet, frames: usize) -
 
 /// The speeds of [`speeds`] are slopes fitted over this much time either side.
 const SPEED_HALF_WINDOW_S: f64 = 0.08;
+
+/// How many frames at `rate` the speeds of [`speeds`] are fitted over either side.
+pub(crate) fn speed_half_window(rate: Hz) -> usize {
+    ((SPEED_HALF_WINDOW_S * rate.0).round() as usize).max(1)
+}
 
 /// Linear interpolation over NaN runs of column `d` of row-major `data` (`dims` wide),
 /// holding the nearest value at the ends; a column with no value at all becomes zeros.
