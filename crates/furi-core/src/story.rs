@@ -528,19 +528,20 @@ fn rest_boundaries(
     let reach = (REST_SEARCH_S * rate.0).round() as usize;
     let n = above.len();
     let near = |t: f64, at: usize| (t - at as f64).abs() <= reach as f64;
-    let start = onset::leaves_rest(
+    let half = features::speed_half_window(rate);
+    let start = onset::leaves_rest_smoothed(
         &above,
-        a.saturating_sub(reach).max(standing),
-        (a + reach).min(n),
+        (a.saturating_sub(reach).max(standing), (a + reach).min(n)),
         level,
+        half,
     )
     .filter(|&t| near(t, a))
     .unwrap_or(a as f64);
-    let end = onset::comes_to_rest(
+    let end = onset::comes_to_rest_smoothed(
         &above,
-        b.saturating_sub(reach),
-        (b + reach + 1).min(n),
+        (b.saturating_sub(reach), (b + reach + 1).min(n)),
         level,
+        half,
     )
     .filter(|&t| near(t, b))
     .unwrap_or(b as f64);

@@ -74,6 +74,98 @@ pub(crate) fn comes_to_rest(speed: &[f64], from: usize, to: usize, level: f64) -
     leaves_rest(&reversed, rfrom, rto, level).map(|t| (n - 1) as f64 - t)
 }
 
+/// Powers of the way out of rest tried by [`leaves_rest_smoothed`].
+const POWERS: [f64; 3] = [1.0, 1.5, 2.0];
+/// Its starts are tried this many frames apart,
+const FIT_STEP_FRAMES: f64 = 0.1;
+/// this many windows either side of the extrapolated one.
+const FIT_REACH_WINDOWS: f64 = 1.0;
+
+/// As [`leaves_rest`], for a speed that is a least-squares slope over `half` frames
+/// either side. Such a speed rises before the movement does, by up to the window
+/// (the window takes in movement while its middle is still at rest), so the levels
+/// are crossed early and their extrapolation puts the start early. Here the start
+/// is the one whose power law, put through the same slope over the same window,
+/// fits the speed best from rest to where it has risen through all three levels:
+/// what was measured is compared with what the measurement makes of the model.
+pub(crate) fn leaves_rest_smoothed(
+    speed: &[f64],
+    (from, to): (usize, usize),
+    level: f64,
+    half: usize,
+) -> Option<f64> {
+    let first = leaves_rest(speed, from, to, level)?;
+    let risen = rise_through(speed, first.floor() as usize, to, 4.0 * level)
+        .or_else(|| rise_through(speed, first.floor() as usize, to, 2.0 * level))?;
+    let reach = FIT_REACH_WINDOWS * half as f64;
+    let lo = (first - reach - half as f64).floor().max(from as f64) as usize;
+    let hi = (risen.ceil() as usize).min(speed.len().saturating_sub(1));
+    if hi <= lo + 2 {
+        return Some(first);
+    }
+    let observed = &speed[lo..=hi];
+    let steps = (2.0 * reach / FIT_STEP_FRAMES).round() as usize;
+    let mut best: Option<(f64, f64)> = None;
+    for q in POWERS {
+        for s in 0..=steps {
+            let t0 = first - reach + s as f64 * FIT_STEP_FRAMES;
+            if t0 < from as f64 {
+                continue;
+            }
+            let misfit = misfit_of(observed, lo, t0, q, half);
+            if best.is_none_or(|(m, _)| misfit < m) {
+                best = Some((misfit, t0));
+            }
+        }
+    }
+    best.map(|(_, t0)| t0)
+}
+
+/// How badly the power law (t - t0)^q from `t0`, its position put through the
+/// least-squares slope over `half` frames either side, fits `observed` (frames from
+/// `lo`) at its best scale: the residual sum of squares.
+fn misfit_of(observed: &[f64], lo: usize, t0: f64, q: f64, half: usize) -> f64 {
+    // The position of a speed (t - t0)^q, up to its scale, at the frames from `half`
+    // before `lo` to `half` after the last.
+    let first = lo as f64 - half as f64;
+    let position: Vec<f64> = (0..observed.len() + 2 * half)
+        .map(|j| (first + j as f64 - t0).max(0.0).powf(q + 1.0))
+        .collect();
+    let h = half as i64;
+    let norm: f64 = (-h..=h).map(|w| (w * w) as f64).sum();
+    let model: Vec<f64> = position
+        .windows(2 * half + 1)
+        .map(|around| (-h..=h).zip(around).map(|(w, x)| w as f64 * x).sum::<f64>() / norm)
+        .collect();
+    let mm: f64 = model.iter().map(|m| m * m).sum();
+    if mm <= 0.0 {
+        return observed.iter().map(|y| y * y).sum();
+    }
+    let scale = model.iter().zip(observed).map(|(m, y)| m * y).sum::<f64>() / mm;
+    model
+        .iter()
+        .zip(observed)
+        .map(|(m, y)| (y - scale * m).powi(2))
+        .sum()
+}
+
+/// As [`comes_to_rest`], for a speed that is a least-squares slope over `half`
+/// frames either side ([`leaves_rest_smoothed`]).
+pub(crate) fn comes_to_rest_smoothed(
+    speed: &[f64],
+    (from, to): (usize, usize),
+    level: f64,
+    half: usize,
+) -> Option<f64> {
+    let n = speed.len();
+    if n == 0 || to <= from {
+        return None;
+    }
+    let reversed: Vec<f64> = speed.iter().rev().copied().collect();
+    let (rfrom, rto) = (n - to.min(n), n - from);
+    leaves_rest_smoothed(&reversed, (rfrom, rto), level, half).map(|t| (n - 1) as f64 - t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,6 +195,48 @@ mod tests {
         // Comes to rest at 119 - 40.3 = 78.7.
         let t = comes_to_rest(&speed, 0, 120, 0.02).unwrap();
         assert!((t - 78.7).abs() < 0.4, "{t}");
+    }
+
+    /// The least-squares slope over `half` frames either side (as the body's speeds
+    /// are measured) of a position whose speed is zero until `t0`, then
+    /// (t - t0)^q.
+    fn smoothed_power(t0: f64, q: f64, half: usize, n: usize) -> Vec<f64> {
+        let position = |t: f64| (t - t0).max(0.0).powf(q + 1.0) / (q + 1.0);
+        let h = half as i64;
+        let norm: f64 = (-h..=h).map(|w| (w * w) as f64).sum();
+        (0..n)
+            .map(|i| {
+                let i = i as i64;
+                let (a, b) = ((i - h).max(0), (i + h).min(n as i64 - 1));
+                if i - a != b - i {
+                    return 0.0;
+                }
+                (-h..=h)
+                    .map(|w| w as f64 * position((i + w) as f64))
+                    .sum::<f64>()
+                    / norm
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_start_measured_through_the_speed_window_is_not_found_early() {
+        let half = 10;
+        for q in [1.0, 1.5, 2.0] {
+            let speed = smoothed_power(60.4, q, half, 200);
+            // The lowest level is the speed three frames after the start, well
+            // within the window: the window's own rise decides where the levels
+            // are crossed.
+            let level = 3f64.powf(q);
+            let plain = leaves_rest(&speed, 0, 200, level).unwrap();
+            let fitted = leaves_rest_smoothed(&speed, (0, 200), level, half).unwrap();
+            assert!(plain < 60.4 - 1.0, "q {q}: the plain extrapolation {plain}");
+            assert!((fitted - 60.4).abs() < 0.2, "q {q}: {fitted}");
+            let mut backwards = speed.clone();
+            backwards.reverse();
+            let end = comes_to_rest_smoothed(&backwards, (0, 200), level, half).unwrap();
+            assert!((end - (199.0 - 60.4)).abs() < 0.2, "q {q}: end {end}");
+        }
     }
 
     #[test]
