@@ -189,3 +189,58 @@ fn short_pauses_keep_the_stories_and_are_found_as_well() {
     confidence_keeps_its_promise(&e);
     assert!(large_errors_are_doubted(&e) >= 20);
 }
+
+/// Teacher files without a story.toml are trimmed by the motion rule: where her
+/// movement leaves rest and comes back to it. The corpus knows where it does. The
+/// rule's start and end must be as near as measured, and not lean one way: a lean
+/// moves every student's boundary with it.
+#[test]
+fn teacher_spans_by_the_motion_rule_are_where_her_movement_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    let stories = Size {
+        stories: 10,
+        real_cases: 1,
+    };
+    write_corpus(dir.path(), Split::Dev, stories, &real).unwrap();
+    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let (mut starts, mut ends) = (Vec::new(), Vec::new());
+    let mut stories: Vec<&str> = truth.teacher.iter().map(|t| t.story.as_str()).collect();
+    stories.dedup();
+    for story in stories {
+        let story =
+            furi::story::load_story(&dir.path().join("teacher").join(story), &Options::default())
+                .unwrap();
+        for reference in &story.references {
+            if reference.trimmed_by != furi::story::TrimSource::Motion {
+                continue;
+            }
+            let t = truth
+                .teacher
+                .iter()
+                .find(|t| t.story == story.name && t.name == reference.name)
+                .unwrap();
+            starts.push(reference.start().0 - t.start_s);
+            ends.push(reference.end().0 - t.end_s);
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let worst = |v: &[f64]| v.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    // Measured on these ten stories: means +0.006 s (start) and -0.009 s (end),
+    // worst 0.040 s; the plain extrapolation of the levels had -0.03 s and +0.03 s
+    // and 0.09 s over the twenty of the large dev split.
+    assert!(
+        starts.len() >= 10,
+        "{} spans by the motion rule",
+        starts.len()
+    );
+    for (what, errors) in [("start", &starts), ("end", &ends)] {
+        assert!(
+            mean(errors).abs() <= 0.015 && worst(errors) <= 0.06,
+            "{what}: mean {:+.4} s, worst {:.4} s over {} spans",
+            mean(errors),
+            worst(errors),
+            errors.len()
+        );
+    }
+}
