@@ -92,14 +92,15 @@ fn dev_grid() {
 }
 
 #[test]
-fn on_the_test_split_holds_are_placed_within_50_ms_and_none_longer_than_300_ms_is_missed() {
+fn on_the_test_split_holds_are_placed_within_10_ms_and_none_longer_than_300_ms_is_missed() {
     let params = HoldParams::default();
     let result = measure(&cases(Split::Test), &params);
     print("test", &params, &result);
     let (score, flowing_false, swaying) = result;
     assert!(swaying >= CASES / 3, "the split has swaying cases");
     assert!(score.edge_errors.len() >= 40, "{}", score.edge_errors.len());
-    assert!(score.median_edge_error() < 0.05, "{score:?}");
+    // Measured 0.0034 s (0.034 s before the edges were fitted through the window).
+    assert!(score.median_edge_error() < 0.01, "{score:?}");
     assert!(score.longest_missed() <= 0.3, "{:?}", score.missed);
     assert_eq!(flowing_false, 0, "no hold in flowing furi");
     assert_eq!(score.false_holds, 0, "{score:?}");

@@ -13,7 +13,7 @@
 //! and early at its end by however long the speed takes to cross it.
 
 use crate::body::body_frame::BodyMotion;
-use crate::body::onset::{comes_to_rest, leaves_rest};
+use crate::body::onset::{comes_to_rest_smoothed, leaves_rest_smoothed};
 use crate::read::marker_set::Role;
 use crate::units::{FrameSpan, Frames, Hz, Seconds};
 use glam::Vec3;
@@ -167,6 +167,7 @@ pub fn find(activity: &[f64], rate: Hz, floor: f64, params: &HoldParams) -> Vec<
     let activity = &excess(activity, floor);
     let n = activity.len();
     let min_rise = ((params.min_rise.0 * rate.0).round() as usize).max(1);
+    let half = ((params.half_window.0 * rate.0).round() as usize).max(1);
     still_runs(activity, level, min_rise)
         .into_iter()
         .filter(|&(a, b)| a > 0 && b < n)
@@ -174,8 +175,8 @@ pub fn find(activity: &[f64], rate: Hz, floor: f64, params: &HoldParams) -> Vec<
             // The search starts from the hold's far end: the edge extrapolated from
             // the movement's crossings lies inside the still run, before the first
             // frame below the level.
-            let start = comes_to_rest(activity, 0, b, level).unwrap_or(a as f64);
-            let end = leaves_rest(activity, a, n, level).unwrap_or(b as f64);
+            let start = comes_to_rest_smoothed(activity, (0, b), level, half).unwrap_or(a as f64);
+            let end = leaves_rest_smoothed(activity, (a, n), level, half).unwrap_or(b as f64);
             let (start, end) = (start.max(0.0), end.min((n - 1) as f64));
             let hold = Hold {
                 start: Seconds(start / rate.0),

@@ -62,18 +62,6 @@ pub(crate) fn leaves_rest(speed: &[f64], from: usize, to: usize, level: f64) -> 
     Some(t0)
 }
 
-/// Where the movement that ends after `from` and before `to` comes to rest: the
-/// same on the speed played backwards.
-pub(crate) fn comes_to_rest(speed: &[f64], from: usize, to: usize, level: f64) -> Option<f64> {
-    let n = speed.len();
-    if n == 0 || to <= from {
-        return None;
-    }
-    let reversed: Vec<f64> = speed.iter().rev().copied().collect();
-    let (rfrom, rto) = (n - to.min(n), n - from);
-    leaves_rest(&reversed, rfrom, rto, level).map(|t| (n - 1) as f64 - t)
-}
-
 /// Powers of the way out of rest tried by [`leaves_rest_smoothed`].
 const POWERS: [f64; 3] = [1.0, 1.5, 2.0];
 /// Its starts are tried this many frames apart,
@@ -149,8 +137,8 @@ fn misfit_of(observed: &[f64], lo: usize, t0: f64, q: f64, half: usize) -> f64 {
         .sum()
 }
 
-/// As [`comes_to_rest`], for a speed that is a least-squares slope over `half`
-/// frames either side ([`leaves_rest_smoothed`]).
+/// Where the movement that ends after `from` and before `to` comes to rest: the
+/// same as [`leaves_rest_smoothed`] on the speed played backwards.
 pub(crate) fn comes_to_rest_smoothed(
     speed: &[f64],
     (from, to): (usize, usize),
@@ -188,15 +176,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_end_is_found_backwards() {
-        let mut speed = power(40.3, 2.0, 0.01, 120);
-        speed.reverse();
-        // Comes to rest at 119 - 40.3 = 78.7.
-        let t = comes_to_rest(&speed, 0, 120, 0.02).unwrap();
-        assert!((t - 78.7).abs() < 0.4, "{t}");
-    }
-
     /// The least-squares slope over `half` frames either side (as the body's speeds
     /// are measured) of a position whose speed is zero until `t0`, then
     /// (t - t0)^q.
@@ -204,11 +183,9 @@ mod tests {
         let position = |t: f64| (t - t0).max(0.0).powf(q + 1.0) / (q + 1.0);
         let h = half as i64;
         let norm: f64 = (-h..=h).map(|w| (w * w) as f64).sum();
-        (0..n)
+        (0..n as i64)
             .map(|i| {
-                let i = i as i64;
-                let (a, b) = ((i - h).max(0), (i + h).min(n as i64 - 1));
-                if i - a != b - i {
+                if i < h || i + h >= n as i64 {
                     return 0.0;
                 }
                 (-h..=h)
