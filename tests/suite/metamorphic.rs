@@ -252,12 +252,13 @@ fn corpus_boundaries_stay_as_close_as_measured() {
         }
     }
     assert!(cases.len() >= 3, "{} stories", cases.len());
-    // Measured on this corpus: up to 0.035 s at 0.75, 0.097 s at 0.8, 0.166 s at
-    // 1.25 and 0.100 s at 1.33 (a real-motion cut, in slow movement, where a
-    // boundary is placed by the pose in one take and by its neighbour's in the
-    // other); turned and moved, within a frame.
+    // Measured on this corpus: up to 0.060 s at 0.75, 0.080 s at 0.8, 0.123 s at
+    // 1.25 and 0.093 s at 1.33, all on one real-motion cut, in slow movement, where
+    // a boundary is placed by the pose in one take and by its neighbour's in the
+    // other (before the teacher's speeds were measured over both sides of her
+    // boundaries: 0.035, 0.097, 0.166 and 0.100 s); turned and moved, within a frame.
     let bounds = Bounds {
-        tempos: vec![(0.75, 0.1), (0.8, 0.12), (1.25, 0.2), (1.33, 0.15)],
+        tempos: vec![(0.75, 0.1), (0.8, 0.1), (1.25, 0.15), (1.33, 0.12)],
         same: 0.0,
     };
     let failures = check(&cases, &bounds);
