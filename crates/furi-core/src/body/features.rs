@@ -393,26 +393,39 @@ pub(crate) fn mean_of_first(features: &Features, frames: usize) -> Vec<f32> {
     mean
 }
 
-/// How much the pose dimensions of the first `frames` rows jitter from one frame to
-/// the next (the root mean square step over the square root of 2): the marker noise
-/// of a still pose, without its slow sway.
+/// How much the pose dimensions of the first `frames` rows jitter: the root mean
+/// square deviation of each from its mean over [`NOISE_HALF_WINDOW_S`] either side
+/// (scaled by N / (N - 1) for the mean's own share of it), the marker noise of a
+/// still pose without its slow sway. Not the step from one frame to the next: a take
+/// played slower by interpolating its frames has its steps shrunk far more than its
+/// deviations (two frames between the same two originals barely differ), and a rule
+/// measured against the noise then judged the same take at two tempos differently.
 pub(crate) fn pose_noise(features: &Features, set: &FeatureSet, frames: usize) -> f64 {
     let n = frames.min(features.frames());
-    if n < 2 {
+    let h = ((NOISE_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
+    if n < 2 * h + 1 {
         return 0.0;
     }
     let dims = set.parts.len() * 3;
-    let sum: f64 = (1..n)
+    let width = (2 * h + 1) as f64;
+    let deviations: f64 = (h..n - h)
         .map(|i| {
-            features.row(i)[..dims]
-                .iter()
-                .zip(&features.row(i - 1)[..dims])
-                .map(|(v, w)| f64::from(v - w).powi(2))
+            (0..dims)
+                .map(|d| {
+                    let mean = (i - h..=i + h)
+                        .map(|j| f64::from(features.row(j)[d]))
+                        .sum::<f64>()
+                        / width;
+                    (f64::from(features.row(i)[d]) - mean).powi(2)
+                })
                 .sum::<f64>()
         })
         .sum();
-    (sum / (n - 1) as f64 / 2.0).sqrt()
+    (deviations / (n - 2 * h) as f64 * width / (width - 1.0)).sqrt()
 }
+
+/// [`pose_noise`] measures deviations from the mean over this much time either side.
+const NOISE_HALF_WINDOW_S: f64 = 0.05;
 
 /// The speeds of [`speeds`] are slopes fitted over this much time either side.
 const SPEED_HALF_WINDOW_S: f64 = 0.08;
@@ -588,6 +601,67 @@ mod tests {
         let mut empty = vec![f32::NAN; 3];
         fill_missing(&mut empty, 1, 0, &mut marked);
         assert_eq!(empty, vec![0.0; 3]);
+    }
+
+    #[test]
+    fn a_still_pose_played_slower_keeps_its_noise() {
+        // One part (three dimensions) of white noise, 0.5 s at 120 Hz, and the same
+        // played 1.25 times slower by interpolating between its frames.
+        let set = FeatureSet {
+            parts: vec![0],
+            motion: false,
+        };
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut noise = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let frames = 60;
+        let data: Vec<f32> = (0..frames * 3).map(|_| noise() as f32).collect();
+        let slower: Vec<f32> = (0..(frames as f64 * 1.25) as usize - 1)
+            .flat_map(|i| {
+                let x = i as f64 / 1.25;
+                let (a, w) = (x.floor() as usize, (x - x.floor()) as f32);
+                let data = &data;
+                (0..3).map(move |d| data[a * 3 + d] * (1.0 - w) + data[(a + 1) * 3 + d] * w)
+            })
+            .collect();
+        let of = |data: Vec<f32>| {
+            let f = Features {
+                rate: Hz(120.0),
+                dims: 3,
+                data,
+                filled: Vec::new(),
+            };
+            let n = f.frames();
+            pose_noise(&f, &set, n)
+        };
+        let step = |data: &[f32]| {
+            let rows: Vec<&[f32]> = data.chunks_exact(3).collect();
+            let sum: f64 = rows
+                .windows(2)
+                .map(|w| {
+                    (0..3)
+                        .map(|d| f64::from(w[1][d] - w[0][d]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum();
+            (sum / (rows.len() - 1) as f64 / 2.0).sqrt()
+        };
+        let (steps_before, steps_after) = (step(&data), step(&slower));
+        let (before, after) = (of(data), of(slower));
+        // The interpolation averages neighbouring samples, so a little is lost; the
+        // step from frame to frame loses far more.
+        assert!(
+            after > 0.75 * before && after < 1.05 * before,
+            "{before} -> {after}"
+        );
+        assert!(
+            steps_after < 0.75 * steps_before,
+            "{steps_before} -> {steps_after}"
+        );
     }
 
     #[test]

@@ -24,7 +24,7 @@ pub struct PassRule {
     /// and on its lower side by at least this share of its higher side: a student
     /// who steps towards the pose as she leaves a hold makes a lopsided minimum, one
     /// who flows through it a balanced one. (The rise alone is measured against the
-    /// standing noise, which a take resampled in time has less of.)
+    /// standing noise, which a take resampled in time has a little less of.)
     pub balance: f64,
     /// The student's summed part speed there (rad/s) is at least this.
     pub moving: f64,
