@@ -62,12 +62,14 @@ pub(crate) fn leaves_rest(speed: &[f64], from: usize, to: usize, level: f64) -> 
     Some(t0)
 }
 
-/// Powers of the way out of rest tried by [`leaves_rest_smoothed`].
-const POWERS: [f64; 3] = [1.0, 1.5, 2.0];
-/// Its starts are tried this many frames apart,
-const FIT_STEP_FRAMES: f64 = 0.1;
-/// this many windows either side of the extrapolated one.
+/// Powers of the way out of rest tried by [`leaves_rest_smoothed`]: a push, minimum
+/// jerk's easing, and between.
+const POWERS: [Power; 3] = [Power::One, Power::OneAndAHalf, Power::Two];
+/// Its starts are tried a frame apart, this many windows either side of the
+/// extrapolated one,
 const FIT_REACH_WINDOWS: f64 = 1.0;
+/// then this many frames apart within a frame of the best.
+const FIT_STEP_FRAMES: f64 = 0.1;
 
 /// As [`leaves_rest`], for a speed that is a least-squares slope over `half` frames
 /// either side. Such a speed rises before the movement does, by up to the window
@@ -91,50 +93,104 @@ pub(crate) fn leaves_rest_smoothed(
     if hi <= lo + 2 {
         return Some(first);
     }
-    let observed = &speed[lo..=hi];
-    let steps = (2.0 * reach / FIT_STEP_FRAMES).round() as usize;
-    let mut best: Option<(f64, f64)> = None;
-    for q in POWERS {
-        for s in 0..=steps {
-            let t0 = first - reach + s as f64 * FIT_STEP_FRAMES;
-            if t0 < from as f64 {
-                continue;
-            }
-            let misfit = misfit_of(observed, lo, t0, q, half);
-            if best.is_none_or(|(m, _)| misfit < m) {
-                best = Some((misfit, t0));
-            }
-        }
-    }
-    best.map(|(_, t0)| t0)
+    let mut fit = PowerFit::new(&speed[lo..=hi], lo, half);
+    let earliest = (first - reach).max(from as f64);
+    let whole_frames = (first + reach - earliest).floor().max(0.0) as usize;
+    POWERS
+        .into_iter()
+        .filter_map(|q| {
+            let mut best = |t0s: &mut dyn Iterator<Item = f64>| {
+                t0s.map(|t0| (fit.misfit(t0, q), t0))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+            };
+            let (_, coarse) = best(&mut (0..=whole_frames).map(|s| earliest + s as f64))?;
+            let steps = (1.0 / FIT_STEP_FRAMES).round() as i32;
+            best(
+                &mut (-steps..=steps)
+                    .map(|s| coarse + f64::from(s) * FIT_STEP_FRAMES)
+                    .filter(|&t0| t0 >= earliest),
+            )
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, t0)| t0)
 }
 
-/// How badly the power law (t - t0)^q from `t0`, its position put through the
-/// least-squares slope over `half` frames either side, fits `observed` (frames from
-/// `lo`) at its best scale: the residual sum of squares.
-fn misfit_of(observed: &[f64], lo: usize, t0: f64, q: f64, half: usize) -> f64 {
-    // The position of a speed (t - t0)^q, up to its scale, at the frames from `half`
-    // before `lo` to `half` after the last.
-    let first = lo as f64 - half as f64;
-    let position: Vec<f64> = (0..observed.len() + 2 * half)
-        .map(|j| (first + j as f64 - t0).max(0.0).powf(q + 1.0))
-        .collect();
-    let h = half as i64;
-    let norm: f64 = (-h..=h).map(|w| (w * w) as f64).sum();
-    let model: Vec<f64> = position
-        .windows(2 * half + 1)
-        .map(|around| (-h..=h).zip(around).map(|(w, x)| w as f64 * x).sum::<f64>() / norm)
-        .collect();
-    let mm: f64 = model.iter().map(|m| m * m).sum();
-    if mm <= 0.0 {
-        return observed.iter().map(|y| y * y).sum();
+/// A power of the time since the movement began.
+#[derive(Clone, Copy)]
+enum Power {
+    One,
+    OneAndAHalf,
+    Two,
+}
+
+impl Power {
+    /// The position (t - t0)^(q + 1) of a speed (t - t0)^q, up to its scale, by
+    /// products (this runs for every frame of every start tried).
+    fn position(self, u: f64) -> f64 {
+        if u <= 0.0 {
+            return 0.0;
+        }
+        match self {
+            Power::One => u * u,
+            Power::OneAndAHalf => u * u * u.sqrt(),
+            Power::Two => u * u * u,
+        }
     }
-    let scale = model.iter().zip(observed).map(|(m, y)| m * y).sum::<f64>() / mm;
-    model
-        .iter()
-        .zip(observed)
-        .map(|(m, y)| (y - scale * m).powi(2))
-        .sum()
+}
+
+/// The speed observed from frame `lo`, and what a power law's start is judged by:
+/// its position put through the least-squares slope over `half` frames either side,
+/// by running sums (so each frame costs the same whatever the window).
+struct PowerFit<'a> {
+    observed: &'a [f64],
+    lo: usize,
+    half: usize,
+    /// Running sums of the position and of the position times its frame.
+    sums: Vec<(f64, f64)>,
+}
+
+impl<'a> PowerFit<'a> {
+    fn new(observed: &'a [f64], lo: usize, half: usize) -> PowerFit<'a> {
+        PowerFit {
+            observed,
+            lo,
+            half,
+            sums: Vec::with_capacity(observed.len() + 2 * half + 1),
+        }
+    }
+
+    /// The residual sum of squares of the observed speed against the model from
+    /// `t0` at its best scale.
+    fn misfit(&mut self, t0: f64, q: Power) -> f64 {
+        let (h, n) = (self.half, self.observed.len());
+        // Frame j of the sums is frame lo - h + j of the speed.
+        let first = self.lo as f64 - h as f64;
+        self.sums.clear();
+        self.sums.push((0.0, 0.0));
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for j in 0..n + 2 * h {
+            let x = q.position(first + j as f64 - t0);
+            s0 += x;
+            s1 += j as f64 * x;
+            self.sums.push((s0, s1));
+        }
+        let (mut mm, mut my, mut yy) = (0.0, 0.0, 0.0);
+        for (i, &y) in self.observed.iter().enumerate() {
+            // The window of frame i is j = i .. i + 2h, its middle c = i + h: the
+            // slope's numerator is the sum of (j - c) x_j.
+            let (a, b) = (self.sums[i], self.sums[i + 2 * h + 1]);
+            let c = (i + h) as f64;
+            let m = (b.1 - a.1) - c * (b.0 - a.0);
+            mm += m * m;
+            my += m * y;
+            yy += y * y;
+        }
+        if mm <= 0.0 {
+            yy
+        } else {
+            (yy - my * my / mm).max(0.0)
+        }
+    }
 }
 
 /// Where the movement that ends after `from` and before `to` comes to rest: the
