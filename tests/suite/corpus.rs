@@ -45,8 +45,8 @@ fn holds_up(e: &Evaluation) {
     for kind in ["synthetic", "real"] {
         assert!(e.per_kind.contains_key(kind), "no {kind} sessions");
     }
-    // The bound for real motion, met on these small splits (0.10 s on dev,
-    // 0.07 s on test, measured) though not on the full test split (0.23 s).
+    // The bound for real motion, met on these small splits (0.07 s and
+    // 0.09 s, measured) though not on the full test split (0.24 s).
     let real = &e.per_kind["real"];
     assert!(
         real.max_abs_boundary_error_s <= 0.15,
