@@ -347,7 +347,8 @@ fn search_session(
 
 /// The teacher's furi features computed from the furi's own frames only (the held
 /// pose around it, or the other side of a splice, is not the furi), and those at the
-/// session's `rate` from its exact start to its exact end.
+/// session's `rate` from its exact start to its exact end. (Her speeds are measured
+/// over half a window beyond them: [`speeds_at_the_furi`].)
 fn teacher_features(
     reference: &Reference,
     set: &FeatureSet,

@@ -9,8 +9,9 @@
 //! in quadrature: `E = sqrt(max(A^2 - floor^2, 0))`. A hold is a stretch where `E`
 //! stays below `max(still, floor_factor * floor)` for at least `min_hold`. Its edges are then placed between frames where the movement
 //! before it comes to rest and the movement after it leaves rest
-//! ([`crate::body::onset`]), since a threshold alone finds a hold late at its start
-//! and early at its end by however long the speed takes to cross it.
+//! ([`crate::body::onset`], fitted through the activity's own window), since a
+//! threshold alone finds a hold late at its start and early at its end by however
+//! long the speed takes to cross it.
 
 use crate::body::body_frame::BodyMotion;
 use crate::body::onset::{comes_to_rest_smoothed, leaves_rest_smoothed};

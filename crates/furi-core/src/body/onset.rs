@@ -10,6 +10,13 @@
 //! extrapolation) gives t0 = t1 - (t2 - t1)^2 / (t3 - 2 t2 + t1) without knowing q.
 //! Where the gaps do not shrink as a power law would (noise, a movement that stops
 //! and goes again), a straight line through t1 and t2 (q = 1) is taken instead.
+//!
+//! A speed measured as a slope over a window is no power law near t0: it rises up to
+//! half a window before the movement does, and the extrapolation of its crossings
+//! comes out early. `leaves_rest_smoothed` starts from that extrapolation and takes
+//! the t0 whose power law, put through the same window, fits the speed best.
+//! Written here: a three-parameter fit whose model is the measurement itself, a few
+//! hundred evaluations in a bounded range, is no job for an optimisation crate.
 
 /// A speed that must hold a level this many frames to have reached it.
 const SUSTAIN_FRAMES: usize = 3;
@@ -88,6 +95,8 @@ pub(crate) fn leaves_rest_smoothed(
     let risen = rise_through(speed, first.floor() as usize, to, 4.0 * level)
         .or_else(|| rise_through(speed, first.floor() as usize, to, 2.0 * level))?;
     let reach = FIT_REACH_WINDOWS * half as f64;
+    // From a window before the earliest start tried, so that the fit sees the rest
+    // the movement leaves as well as its rise.
     let lo = (first - reach - half as f64).floor().max(from as f64) as usize;
     let hi = (risen.ceil() as usize).min(speed.len().saturating_sub(1));
     if hi <= lo + 2 {
