@@ -32,7 +32,8 @@ const PASS_REACH_S: f64 = 0.3;
 const PASS_CLOSE_SHARE: f64 = 0.1;
 /// with the distance growing by this many times the student's standing noise within
 const PASS_RISE_NOISE: f64 = 1.0;
-/// this much time on both sides, the lower side by at least this share of the higher,
+/// this much time on both sides, the side outside the furi by at least this share
+/// of the side inside,
 const PASS_SIDE_S: f64 = 0.15;
 const PASS_BALANCE: f64 = 0.2;
 /// and the student moving at least this share of the teacher's mean speed there.

@@ -21,10 +21,14 @@ pub struct PassRule {
     /// It grows by at least this on both sides within `side` frames,
     pub rise: f64,
     pub side: usize,
-    /// and on its lower side by at least this share of its higher side: a student
-    /// who steps towards the pose as she leaves a hold makes a lopsided minimum, one
-    /// who flows through it a balanced one. (The rise alone is measured against the
-    /// standing noise, which a take resampled in time has a little less of.)
+    /// and on its side outside the furi (before a start, after an end) by at least
+    /// this share of its side inside: a student who steps towards the pose as she
+    /// leaves a hold makes a minimum that hardly rises on the hold's side, one who
+    /// flows through it rises on both. Only the outside is held to the inside: a
+    /// student who slows into a furi's last pose and goes on fast into the next
+    /// makes a minimum that rises far more outside, and is passing through the pose.
+    /// (The rise alone is measured against the standing noise, which a take
+    /// resampled in time has a little less of.)
     pub balance: f64,
     /// The student's summed part speed there (rad/s) is at least this.
     pub moving: f64,
@@ -113,8 +117,16 @@ pub(crate) fn pass_through(
         }
         // A side that was not seen (filled over missing markers) says nothing of a
         // rise: the minimum may as well be the edge of a held pose.
-        let (low, high) = (before.min(after) - d, before.max(after) - d);
-        if !before.is_finite() || !after.is_finite() || low < rule.rise.max(rule.balance * high) {
+        let (outer, inner) = if inwards > 0.0 {
+            (before - d, after - d)
+        } else {
+            (after - d, before - d)
+        };
+        if !before.is_finite()
+            || !after.is_finite()
+            || outer.min(inner) < rule.rise
+            || outer < rule.balance * inner
+        {
             continue;
         }
         // Of several passes, the one nearest the inside of the furi: a student who
@@ -247,6 +259,30 @@ mod tests {
             100,
         );
         assert_eq!(find(&pose, &speed, 45.0), None);
+    }
+
+    #[test]
+    fn slowing_into_the_last_pose_and_going_on_fast_is_a_pass_at_an_end() {
+        // Comes to the pose at 0.15 of the speed she leaves it with, at frame 40:
+        // the end of a furi she slows into and the start of the next she goes on
+        // into fast. At an end the outer side is the fast one: a pass. At a start
+        // the same minimum is one that hardly rises outside: a step towards the
+        // pose before moving away.
+        let (pose, speed) = track(
+            |i| {
+                if i < 40.0 {
+                    0.3 + 0.015 * (40.0 - i)
+                } else {
+                    0.3 + 0.1 * (i - 40.0)
+                }
+            },
+            100,
+        );
+        let end = find_from(&pose, &speed, 45.0, -1.0).expect("a pass at the end");
+        // Midway between where the distance crosses half the rise on either side,
+        // so the slow side's farther crossing draws it about a frame early.
+        assert!((end - 40.0).abs() < 1.5, "{end}");
+        assert_eq!(find_from(&pose, &speed, 45.0, 1.0), None);
     }
 
     #[test]
