@@ -168,11 +168,10 @@ mod matching {
     use furi::evaluation::{Evaluation, evaluate_choosing};
     use furi::story::TakeChoice;
     use furi::synth::corpus::{Size, Split, write_corpus_with_takes};
-    use std::path::Path;
 
     fn evaluated(split: Split, takes: u32, choice: TakeChoice) -> Evaluation {
         let dir = tempfile::tempdir().unwrap();
-        let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+        let real = crate::util::real_dir();
         write_corpus_with_takes(dir.path(), split, Size::SMALL, &real, takes).unwrap();
         let e = evaluate_choosing(dir.path(), &Options::default(), choice).unwrap();
         assert!(e.errors.is_empty(), "{:?}", e.errors);

@@ -7,13 +7,10 @@
 
 use furi::analysis::Options;
 use furi::evaluation::{Evaluation, evaluate};
-use furi::synth::corpus::{Pauses, Shape, Size, Split, write_corpus, write_corpus_shaped};
-use std::path::Path;
+use furi::synth::corpus::{Pauses, Shape, Size, Split, write_corpus_shaped};
 
 fn evaluated(split: Split) -> Evaluation {
-    let dir = tempfile::tempdir().unwrap();
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
-    write_corpus(dir.path(), split, Size::SMALL, &real).unwrap();
+    let (dir, _) = crate::util::written_corpus(split, Size::SMALL);
     let evaluation = evaluate(dir.path(), &Options::default()).unwrap();
     assert!(evaluation.errors.is_empty(), "{:?}", evaluation.errors);
     evaluation
@@ -113,10 +110,7 @@ fn the_test_split_is_found_as_measured() {
 
 #[test]
 fn the_substituted_and_skipped_furi_are_absent() {
-    let dir = tempfile::tempdir().unwrap();
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
-    write_corpus(dir.path(), Split::Dev, Size::SMALL, &real).unwrap();
-    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let (dir, truth) = crate::util::written_corpus(Split::Dev, Size::SMALL);
     let e = evaluate(dir.path(), &Options::default()).unwrap();
     // The sessions where a furi of the story is not in the truth: skipped, or
     // replaced by another movement.
@@ -144,7 +138,7 @@ fn the_substituted_and_skipped_furi_are_absent() {
 /// sessions' furi, and the folder (kept alive).
 fn pauses_of(pauses: Pauses) -> (Vec<f64>, Vec<Vec<String>>, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
+    let real = crate::util::real_dir();
     let size = Size {
         stories: 2,
         real_cases: 0,
@@ -196,14 +190,11 @@ fn short_pauses_keep_the_stories_and_are_found_as_well() {
 /// moves every student's boundary with it.
 #[test]
 fn teacher_spans_by_the_motion_rule_are_where_her_movement_is() {
-    let dir = tempfile::tempdir().unwrap();
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
-    let stories = Size {
+    let ten_stories = Size {
         stories: 10,
         real_cases: 1,
     };
-    write_corpus(dir.path(), Split::Dev, stories, &real).unwrap();
-    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let (dir, truth) = crate::util::written_corpus(Split::Dev, ten_stories);
     let (mut starts, mut ends) = (Vec::new(), Vec::new());
     let mut stories: Vec<&str> = truth.teacher.iter().map(|t| t.story.as_str()).collect();
     stories.dedup();

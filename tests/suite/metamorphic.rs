@@ -16,7 +16,7 @@ use furi::readers::read_path;
 use furi::recording::Recording;
 use furi::report::Report;
 use furi::story::{Story, load_story};
-use furi::synth::corpus::{Size, Split, write_corpus};
+use furi::synth::corpus::{Size, Split};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
@@ -236,10 +236,7 @@ fn a_teachers_own_take_gives_back_her_span() {
 
 #[test]
 fn corpus_boundaries_stay_as_close_as_measured() {
-    let dir = tempfile::tempdir().unwrap();
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real");
-    write_corpus(dir.path(), Split::Dev, Size::SMALL, &real).unwrap();
-    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    let (dir, truth) = crate::util::written_corpus(Split::Dev, Size::SMALL);
     // The first take of each story: a synthetic flowing or resting one, and a
     // real-motion cut.
     let mut cases: Vec<Case> = Vec::new();

@@ -23,6 +23,18 @@ pub(crate) fn real(name: &str) -> PathBuf {
     path
 }
 
+/// The evaluation corpus of `split` and `size`, written into a new temporary folder
+/// (the folder goes when the first value is dropped), with its ground truth.
+pub(crate) fn written_corpus(
+    split: furi::synth::corpus::Split,
+    size: furi::synth::corpus::Size,
+) -> (tempfile::TempDir, furi::evaluation::GroundTruth) {
+    let dir = tempfile::tempdir().unwrap();
+    furi::synth::corpus::write_corpus(dir.path(), split, size, &real_dir()).unwrap();
+    let truth = furi::evaluation::read_ground_truth(dir.path()).unwrap();
+    (dir, truth)
+}
+
 /// The bundled sample capture folder.
 pub(crate) fn samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("samples")
