@@ -7,6 +7,7 @@ mod decimal;
 pub mod motive_csv;
 pub mod native_csv;
 pub mod qualisys_tsv;
+mod row_lanes;
 mod rows;
 mod text;
 pub mod trc;

@@ -43,22 +43,6 @@ pub(crate) fn line_count(piece: &[u8]) -> usize {
         + usize::from(piece.last().is_some_and(|&b| b != b'\n'))
 }
 
-/// The lines of a piece, each without its `\n` and one `\r` before it.
-pub(super) fn lines(piece: &[u8]) -> impl Iterator<Item = &[u8]> {
-    let mut rest = piece;
-    std::iter::from_fn(move || {
-        if rest.is_empty() {
-            return None;
-        }
-        let (line, tail) = match memchr::memchr(b'\n', rest) {
-            Some(i) => (&rest[..i], &rest[i + 1..]),
-            None => (rest, &rest[rest.len()..]),
-        };
-        rest = tail;
-        Some(line.strip_suffix(b"\r").unwrap_or(line))
-    })
-}
-
 /// Parses `pieces` in parallel and appends their rows to `times` and `positions`
 /// (`markers` samples a row). `bound(piece)` is the most rows a piece can give;
 /// `parse(piece, times, positions)` fills the first rows of the slices it is given
@@ -121,6 +105,22 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lines of a piece, each without its `\n` and one `\r` before it.
+    fn lines(piece: &[u8]) -> impl Iterator<Item = &[u8]> {
+        let mut rest = piece;
+        std::iter::from_fn(move || {
+            if rest.is_empty() {
+                return None;
+            }
+            let (line, tail) = match memchr::memchr(b'\n', rest) {
+                Some(i) => (&rest[..i], &rest[i + 1..]),
+                None => (rest, &rest[rest.len()..]),
+            };
+            rest = tail;
+            Some(line.strip_suffix(b"\r").unwrap_or(line))
+        })
+    }
 
     #[test]
     fn pieces_end_at_line_breaks_and_cover_the_text() {

@@ -11,6 +11,7 @@
 
 use super::{Header, parse_cell, parse_header};
 use crate::read::readers::decimal::{self, Parts};
+use crate::read::readers::row_lanes::{self, RowLanes, WithLanes};
 use crate::read::readers::rows;
 use glam::Vec3;
 
@@ -87,50 +88,79 @@ fn parse_piece(
     times: &mut [f64],
     positions: &mut [Vec3],
 ) -> Result<(usize, ()), Unusual> {
-    let mut rows = 0;
-    let mut cells = vec![Parts::default(); 1 + 3 * markers];
-    let mut commas = Vec::with_capacity(cells.len() + 1);
-    for line in rows::lines(piece) {
-        if line.is_empty() || line[0] == b'#' {
-            continue;
-        }
-        let row = &mut positions[rows * markers..(rows + 1) * markers];
-        match parse_row(line, has_frame, &mut cells, &mut commas, row) {
-            Some(time) if !time.is_nan() => {
-                times[rows] = time;
-                rows += 1;
+    row_lanes::with_fastest(Piece {
+        piece,
+        has_frame,
+        markers,
+        times,
+        positions,
+    })
+}
+
+/// A piece to parse, with the [`RowLanes`] the CPU has best.
+struct Piece<'a> {
+    piece: &'a [u8],
+    has_frame: bool,
+    markers: usize,
+    times: &'a mut [f64],
+    positions: &'a mut [Vec3],
+}
+
+impl WithLanes for Piece<'_> {
+    type Output = Result<(usize, ()), Unusual>;
+
+    #[inline(always)]
+    fn run<L: RowLanes>(self, lanes: L) -> Self::Output {
+        let mut rows = 0;
+        let mut bounds = Vec::new();
+        let mut rest = self.piece;
+        while !rest.is_empty() {
+            let (commas, end) = row_lanes::line_separators(lanes, rest, b',', &mut bounds);
+            let line = &rest[..end];
+            rest = rest.get(end + 1..).unwrap_or_default();
+            let line = line.strip_suffix(b"\r").unwrap_or(line);
+            if line.is_empty() || line[0] == b'#' {
+                continue;
             }
-            _ if is_blank(line) => {}
-            _ => return Err(Unusual),
+            let row = &mut self.positions[rows * self.markers..(rows + 1) * self.markers];
+            match parse_row(lanes, line, commas, self.has_frame, &mut bounds, row) {
+                Some(time) if !time.is_nan() => {
+                    self.times[rows] = time;
+                    rows += 1;
+                }
+                _ if is_blank(line) => {}
+                _ => return Err(Unusual),
+            }
         }
+        Ok((rows, ()))
     }
-    Ok((rows, ()))
 }
 
 /// One data row: its time, and its samples into `row`; `None` where the fast
-/// reader cannot be sure. The commas are found first (into `commas`), so that each
-/// cell's parse starts where the cell does, not where the cell before it ended
-/// (no cell waits for the one before), then the cells are parsed (into `cells`, one
-/// for the time and three a sample), then turned into numbers.
-#[inline]
+/// reader cannot be sure. Its `commas` were found first (into `bounds`), so that
+/// each cell's parse starts where the cell does, not where the cell before it ended
+/// (no cell waits for the one before); the samples are parsed four at a time, and
+/// any four that are not all short plain decimals one by one.
+#[inline(always)]
 fn parse_row(
+    lanes: impl RowLanes,
     line: &[u8],
+    commas: usize,
     has_frame: bool,
-    cells: &mut [Parts],
-    commas: &mut Vec<usize>,
+    bounds: &mut [usize],
     row: &mut [Vec3],
 ) -> Option<f64> {
-    find_commas(line, commas);
     // A row of another width is the csv-crate reader's to judge.
-    if commas.len() != cells.len() - 1 + usize::from(has_frame) {
+    if commas != 3 * row.len() + usize::from(has_frame) {
         return None;
     }
-    let mut ends = commas.iter().copied().chain(std::iter::once(line.len()));
+    bounds[commas] = line.len();
+    let bounds = &bounds[..=commas];
     let mut start = 0;
     if has_frame {
         // The csv-crate reader never parses the frame cell, only checks that the row
         // is text: any printable ASCII is what it reads too.
-        let end = ends.next()?;
+        let end = bounds[0];
         if !line[..end]
             .iter()
             .all(|&b| (0x20..0x7f).contains(&b) && b != b'"' || b == b'\t')
@@ -139,18 +169,26 @@ fn parse_row(
         }
         start = end + 1;
     }
-    for (parts, end) in cells.iter_mut().zip(ends) {
-        *parts = cell(line, start, end)?;
-        start = end + 1;
+    let time_bound = usize::from(has_frame);
+    let time = cell(line, start, bounds[time_bound])?.value();
+    // bounds[k] is the comma before sample k, bounds[k + 1] where it ends.
+    let bounds = &bounds[time_bound..];
+    let samples: &mut [f32] = bytemuck::cast_slice_mut(row);
+    for (k, values) in samples.chunks_mut(4).enumerate() {
+        let group = &bounds[4 * k..];
+        if let (Ok(four_bounds), Ok(values)) = (
+            <&[usize; 5]>::try_from(group.get(..5).unwrap_or(&[])),
+            <&mut [f32; 4]>::try_from(&mut *values),
+        ) && let Some(parsed) = lanes.four_cells(line, four_bounds)
+        {
+            *values = parsed;
+            continue;
+        }
+        for (i, value) in values.iter_mut().enumerate() {
+            *value = cell(line, group[i] + 1, group[i + 1])?.value() as f32;
+        }
     }
-    for (sample, xyz) in row.iter_mut().zip(cells[1..].chunks_exact(3)) {
-        *sample = Vec3::new(
-            xyz[0].value() as f32,
-            xyz[1].value() as f32,
-            xyz[2].value() as f32,
-        );
-    }
-    Some(cells[0].value())
+    Some(time)
 }
 
 /// The cell `line[start..end]`: a plain decimal read from the word that ends where
@@ -165,61 +203,5 @@ fn cell(line: &[u8], start: usize, end: usize) -> Option<Parts> {
     match decimal::parse_parts_prefix(&line[start..]) {
         Some((parts, used)) if used == end - start => Some(parts),
         _ => Some(Parts::exact(parse_cell(&line[start..end], 0, 0).ok()?)),
-    }
-}
-
-/// The offsets of the commas of `line`, in order, into `commas`: eight bytes at a
-/// time, each comma one bit of a word.
-#[inline]
-fn find_commas(line: &[u8], commas: &mut Vec<usize>) {
-    commas.clear();
-    let words = line.chunks_exact(8);
-    let tail = words.remainder();
-    for (w, word) in words.enumerate() {
-        let mut marks = commas_in(u64::from_le_bytes(word.try_into().unwrap_or([0; 8])));
-        while marks != 0 {
-            commas.push(w * 8 + (marks.trailing_zeros() / 8) as usize);
-            marks &= marks - 1;
-        }
-    }
-    let tail_start = line.len() - tail.len();
-    commas.extend(
-        tail.iter()
-            .enumerate()
-            .filter(|&(_, &b)| b == b',')
-            .map(|(i, _)| tail_start + i),
-    );
-}
-
-/// The high bit of every byte of `word` that is a comma, exactly (no carry crosses a
-/// byte: the seven low bits are tested apart from the high one).
-#[inline(always)]
-fn commas_in(word: u64) -> u64 {
-    const LOW: u64 = 0x7F7F_7F7F_7F7F_7F7F;
-    let x = word ^ 0x2C2C_2C2C_2C2C_2C2C;
-    // A zero byte (a comma) is the only one that stays below 0x80 here.
-    !(((x & LOW).wrapping_add(LOW)) | x) & !LOW
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn commas_are_found_in_words_and_in_the_tail_and_nothing_else_is() {
-        let mut commas = Vec::new();
-        for line in [
-            &b""[..],
-            b",",
-            b"1,2",
-            b"0,0.008333,229.1,1632.3,-62.8,,7",
-            b",,,,,,,,,,,,,,,,,",
-            // Bytes one off a comma ('+', '-'), and bytes with the high bit set.
-            b"+-,\xac\xff,\x2c\x2b\x2d\x8c,",
-        ] {
-            find_commas(line, &mut commas);
-            let expected: Vec<usize> = (0..line.len()).filter(|&i| line[i] == b',').collect();
-            assert_eq!(commas, expected, "{}", String::from_utf8_lossy(line));
-        }
     }
 }
