@@ -8,6 +8,7 @@
 //! missing samples. Counts in the header are checked against the data, never used
 //! to size anything.
 
+use super::row_lanes::{self, RowLanes, WithLanes};
 use super::text::{self, cells};
 use super::{ReadOptions, unique_labels};
 use crate::error::ReadError;
@@ -451,7 +452,6 @@ fn read_rows_parallel(
         .enumerate()
         .map(|(k, chunk)| (from + k * per_piece, chunk))
         .collect();
-    let sep = u8::try_from(separator).unwrap_or(b'\t');
     let tallies = super::rows::parse_parallel(
         &pieces,
         |(_, chunk)| chunk.len(),
@@ -459,40 +459,148 @@ fn read_rows_parallel(
         &mut times,
         &mut positions,
         |&(first, chunk), times, positions| {
-            let mut tally = Tally::default();
-            let mut row: Vec<&str> = Vec::with_capacity(2 + 3 * markers);
-            let mut rows = 0;
-            for (i, line) in chunk.iter().enumerate() {
-                let out = &mut positions[rows * markers..(rows + 1) * markers];
-                let parsed = match parse_line_plain(line, sep, to_mm, options, out) {
-                    Some(parsed) => parsed,
-                    None => parse_line(
-                        line,
-                        first + i + 1,
-                        separator,
-                        to_mm,
-                        options,
-                        &mut row,
-                        out,
-                    )?,
-                };
-                if let Line::Row {
-                    frame,
-                    time,
-                    shorter,
-                    wider,
-                } = parsed
-                {
-                    tally.count(frame, shorter, wider);
-                    times[rows] = time;
-                    rows += 1;
-                }
-            }
-            Ok::<_, ReadError>((rows, tally))
+            row_lanes::with_fastest(Stretch {
+                first,
+                lines: chunk,
+                separator,
+                markers,
+                to_mm,
+                options,
+                times,
+                positions,
+            })
         },
     )?;
     let tally = tallies.into_iter().fold(Tally::default(), Tally::then);
     Ok(Rows::new(positions, times, tally, markers))
+}
+
+/// A stretch of data lines to parse (the first is line `first + 1` of the file),
+/// with the [`RowLanes`] the CPU has best.
+struct Stretch<'a, 'l> {
+    first: usize,
+    lines: &'a [&'l str],
+    separator: char,
+    markers: usize,
+    to_mm: f32,
+    options: &'a ReadOptions,
+    times: &'a mut [f64],
+    positions: &'a mut [glam::Vec3],
+}
+
+impl WithLanes for Stretch<'_, '_> {
+    type Output = Result<(usize, Tally), ReadError>;
+
+    #[inline(always)]
+    fn run<L: RowLanes>(self, lanes: L) -> Self::Output {
+        let markers = self.markers;
+        let sep = u8::try_from(self.separator).unwrap_or(b'\t');
+        let mut tally = Tally::default();
+        let mut row: Vec<&str> = Vec::with_capacity(2 + 3 * markers);
+        let mut bounds = Vec::new();
+        let mut rows = 0;
+        for (i, line) in self.lines.iter().enumerate() {
+            let out = &mut self.positions[rows * markers..(rows + 1) * markers];
+            let parsed = match parse_line_lanes(
+                lanes,
+                line,
+                sep,
+                self.to_mm,
+                self.options,
+                &mut bounds,
+                out,
+            )
+            .or_else(|| parse_line_plain(line, sep, self.to_mm, self.options, out))
+            {
+                Some(parsed) => parsed,
+                None => parse_line(
+                    line,
+                    self.first + i + 1,
+                    self.separator,
+                    self.to_mm,
+                    self.options,
+                    &mut row,
+                    out,
+                )?,
+            };
+            if let Line::Row {
+                frame,
+                time,
+                shorter,
+                wider,
+            } = parsed
+            {
+                tally.count(frame, shorter, wider);
+                self.times[rows] = time;
+                rows += 1;
+            }
+        }
+        Ok((rows, tally))
+    }
+}
+
+/// [`parse_line_plain`] for a line of exactly the labelled markers' cells, its
+/// separators found first and its samples parsed four at a time
+/// ([`row_lanes`]); `None` for any other line.
+#[inline(always)]
+fn parse_line_lanes(
+    lanes: impl RowLanes,
+    line: &str,
+    separator: u8,
+    to_mm: f32,
+    options: &ReadOptions,
+    bounds: &mut Vec<usize>,
+    out: &mut [glam::Vec3],
+) -> Option<Line> {
+    let line = line.as_bytes();
+    let (count, end) = row_lanes::line_separators(lanes, line, separator, bounds);
+    if end != line.len() || count != 1 + 3 * out.len() {
+        return None;
+    }
+    bounds[count] = line.len();
+    let bounds = &bounds[..=count];
+    let (frame, used) = super::decimal::parse_f64_prefix(line)?;
+    if used != bounds[0] {
+        return None;
+    }
+    let time = match bounds[1] - bounds[0] - 1 {
+        0 => f64::NAN,
+        len => match super::decimal::parse_f64_prefix(&line[bounds[0] + 1..]) {
+            Some((time, used)) if used == len => time,
+            _ => return None,
+        },
+    };
+    let samples: &mut [f32] = bytemuck::cast_slice_mut(out);
+    // bounds[k + 1] is the separator before sample k, bounds[k + 2] where it ends.
+    let bounds = &bounds[1..];
+    for (k, values) in samples.chunks_mut(4).enumerate() {
+        let group = &bounds[4 * k..];
+        if let (Ok(four_bounds), Ok(values)) = (
+            <&[usize; 5]>::try_from(group.get(..5).unwrap_or(&[])),
+            <&mut [f32; 4]>::try_from(&mut *values),
+        ) && let Some(parsed) = lanes.four_cells(line, four_bounds)
+        {
+            *values = parsed;
+            continue;
+        }
+        for (i, value) in values.iter_mut().enumerate() {
+            let (start, end) = (group[i] + 1, group[i + 1]);
+            *value = match super::decimal::parse_f32_prefix(&line[start..]) {
+                _ if start == end => f32::NAN,
+                Some((v, used)) if used == end - start => v,
+                _ => return None,
+            };
+        }
+    }
+    for sample in out.iter_mut() {
+        *sample = text::sample(sample.x, sample.y, sample.z, to_mm, options.zeros_missing);
+    }
+    Some(Line::Row {
+        frame: frame.round() as i64,
+        time,
+        shorter: false,
+        wider: false,
+    })
 }
 
 fn check_counts(header: &HeaderValues, markers: usize, frames: usize, warnings: &mut Vec<String>) {
