@@ -230,39 +230,95 @@ pub const MAX_RATE_HZ: f64 = 100_000.0;
 /// coordinate beyond it is a damaged value, not a position.
 pub const MAX_COORDINATE_MM: f32 = 100_000.0;
 
-/// Positions with every sample beyond any capture volume (|x| > 100 m on an axis, or
-/// a value too large for the file's numbers) made missing, with a warning that says
-/// how many; NaN stays missing without one.
-fn within_capture_volume(positions: Vec<Vec3>, warnings: &mut Vec<String>) -> Vec<Vec3> {
-    let mut beyond = 0usize;
-    let mut largest = 0.0f64;
-    let positions: Vec<Vec3> = positions
-        .into_iter()
-        .map(|p| {
-            if p.is_nan() {
-                return Vec3::NAN;
-            }
-            let reach = p.abs().max_element();
-            if reach > MAX_COORDINATE_MM {
-                beyond += 1;
-                largest = largest.max(f64::from(reach));
-                return Vec3::NAN;
-            }
-            p
-        })
-        .collect();
-    if beyond > 0 {
-        let size = if largest.is_finite() {
-            format!("up to {largest:.3e} mm")
+/// Samples found beyond any capture volume and made missing, for the warning.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Beyond {
+    samples: usize,
+    largest: f32,
+}
+
+impl Beyond {
+    /// Both tallies as one.
+    pub(crate) fn then(self, other: Beyond) -> Beyond {
+        Beyond {
+            samples: self.samples + other.samples,
+            largest: self.largest.max(other.largest),
+        }
+    }
+
+    fn warn(self, warnings: &mut Vec<String>) {
+        if self.samples == 0 {
+            return;
+        }
+        let size = if self.largest.is_finite() {
+            format!("up to {:.3e} mm", f64::from(self.largest))
         } else {
             "too large for a number".to_string()
         };
         warnings.push(format!(
-            "{beyond} sample{} beyond any capture volume (more than 100 m from the origin, {size}) read as missing",
-            if beyond == 1 { "" } else { "s" }
+            "{} sample{} beyond any capture volume (more than 100 m from the origin, {size}) read as missing",
+            self.samples,
+            if self.samples == 1 { "" } else { "s" }
         ));
     }
-    positions
+}
+
+/// Makes every sample of `samples` missing (all three coordinates NaN) that has a
+/// NaN coordinate or one beyond any capture volume (|x| > 100 m on an axis, or a
+/// value too large for the file's numbers), and counts the latter into `beyond`.
+#[inline]
+pub(crate) fn keep_within_volume(samples: &mut [Vec3], beyond: &mut Beyond) {
+    for p in samples {
+        let reach = p.abs();
+        let nan = p.x.is_nan() | p.y.is_nan() | p.z.is_nan();
+        let far = (reach.x > MAX_COORDINATE_MM)
+            | (reach.y > MAX_COORDINATE_MM)
+            | (reach.z > MAX_COORDINATE_MM);
+        if nan | far {
+            if !nan {
+                beyond.samples += 1;
+                beyond.largest = beyond.largest.max(reach.max_element());
+            }
+            *p = Vec3::NAN;
+        }
+    }
+}
+
+/// Whether any coordinate of `samples` is beyond any capture volume (NaN is not):
+/// without a branch on the data, so that it is vector code.
+#[inline]
+pub(crate) fn any_beyond_volume(samples: &[Vec3]) -> bool {
+    let coordinates: &[f32] = bytemuck::cast_slice(samples);
+    coordinates
+        .iter()
+        .fold(false, |far, v| far | (v.abs() > MAX_COORDINATE_MM))
+}
+
+/// Positions that [`keep_within_volume`] has made usable, with what it found.
+pub(crate) struct WithinVolume {
+    positions: Vec<Vec3>,
+    beyond: Beyond,
+}
+
+impl WithinVolume {
+    /// Checks every sample.
+    pub(crate) fn check(mut positions: Vec<Vec3>) -> WithinVolume {
+        let mut beyond = Beyond::default();
+        keep_within_volume(&mut positions, &mut beyond);
+        WithinVolume { positions, beyond }
+    }
+
+    /// Positions whose every sample a reader has already passed through
+    /// [`keep_within_volume`] (row by row, while the row was in cache), with its
+    /// tally.
+    pub(crate) fn checked(positions: Vec<Vec3>, beyond: Beyond) -> WithinVolume {
+        WithinVolume { positions, beyond }
+    }
+
+    /// Gives back the reserved room the samples did not fill (a remap, not a copy).
+    pub(crate) fn shrink_to_fit(&mut self) {
+        self.positions.shrink_to_fit();
+    }
 }
 
 /// Marker trajectories: `frames` samples of `labels.len()` markers at `rate`.
@@ -280,13 +336,26 @@ pub struct Recording {
 }
 
 impl Recording {
-    /// Builds a recording, checking that the sizes agree and the rate is usable.
+    /// Builds a recording, checking that the sizes agree and the rate is usable;
+    /// samples with a NaN coordinate or beyond any capture volume are made missing,
+    /// the latter with a warning that says how many.
     pub fn new(
         rate: Hz,
         labels: Vec<String>,
         positions: Vec<Vec3>,
         meta: SourceMeta,
     ) -> Result<Self, ReadError> {
+        Self::within_volume(rate, labels, WithinVolume::check(positions), meta)
+    }
+
+    /// [`Recording::new`] of positions already made usable.
+    pub(crate) fn within_volume(
+        rate: Hz,
+        labels: Vec<String>,
+        within: WithinVolume,
+        meta: SourceMeta,
+    ) -> Result<Self, ReadError> {
+        let positions = within.positions;
         if !rate.is_usable() {
             return Err(ReadError::invalid(format!(
                 "frame rate {} is not a positive number",
@@ -316,7 +385,7 @@ impl Recording {
             return Err(ReadError::invalid("no frames"));
         }
         let mut meta = meta;
-        let positions = within_capture_volume(positions, &mut meta.warnings);
+        within.beyond.warn(&mut meta.warnings);
         Ok(Recording {
             rate,
             labels,

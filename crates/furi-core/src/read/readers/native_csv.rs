@@ -5,7 +5,7 @@
 //! start with `#` before the header are comments.
 
 use crate::error::ReadError;
-use crate::recording::{Format, LengthUnit, Recording, SourceMeta};
+use crate::recording::{Beyond, Format, LengthUnit, Recording, SourceMeta, WithinVolume};
 use crate::units::Hz;
 use glam::Vec3;
 
@@ -163,17 +163,21 @@ pub fn read_fast_only(bytes: &[u8]) -> Option<Result<Recording, ReadError>> {
     read_fast(bytes).map(|(header, times, positions)| finish(header, times, positions))
 }
 
-fn read_fast(bytes: &[u8]) -> Option<(Header, Vec<f64>, Vec<Vec3>)> {
+fn read_fast(bytes: &[u8]) -> Option<(Header, Vec<f64>, WithinVolume)> {
     let layout = fast::find_header(bytes).ok()??;
     let (mut times, mut positions) = (Vec::new(), Vec::new());
-    fast::parse_data(
+    let beyond = fast::parse_data(
         &bytes[layout.data_start..],
         &layout.header,
         &mut times,
         &mut positions,
     )
     .ok()?;
-    Some((layout.header, times, positions))
+    Some((
+        layout.header,
+        times,
+        WithinVolume::checked(positions, beyond),
+    ))
 }
 
 /// Reads a native CSV file from memory with the csv crate, a row at a time: the
@@ -226,6 +230,7 @@ pub fn read_stream_fast(
     let most_samples = usize::try_from(size_hint / 6).unwrap_or(0);
     let mut times = Vec::new();
     let mut positions = Vec::with_capacity(most_samples);
+    let mut beyond = Beyond::default();
     loop {
         if !at_end && buffer.len() < STREAM_CHUNK {
             at_end = fill(&mut source, &mut buffer)?;
@@ -243,15 +248,16 @@ pub fn read_stream_fast(
                 }
             }
         };
-        if fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions).is_err() {
-            return Ok(None);
+        match fast::parse_data(&buffer[..whole], &header, &mut times, &mut positions) {
+            Ok(chunk) => beyond = beyond.then(chunk),
+            Err(_) => return Ok(None),
         }
         buffer.drain(..whole);
         if at_end {
             break;
         }
     }
-    finish(header, times, positions).map(Some)
+    finish(header, times, WithinVolume::checked(positions, beyond)).map(Some)
 }
 
 /// Reads a native CSV file from a stream of about `size_hint` bytes, one row at a
@@ -323,22 +329,21 @@ pub(crate) fn read_from_sized(
             ));
         }
     }
-    finish(header, times, positions)
+    finish(header, times, WithinVolume::check(positions))
 }
 
 /// The recording from the rows both readers parse.
 fn finish(
     header: Header,
     times: Vec<f64>,
-    mut positions: Vec<Vec3>,
+    mut positions: WithinVolume,
 ) -> Result<Recording, ReadError> {
-    // Gives back the reserved room the file did not fill (a remap, not a copy).
     positions.shrink_to_fit();
     let rate = rate_from_times(&times)?;
     let mut meta = SourceMeta::new(Format::NativeCsv);
     meta.units = LengthUnit::Mm;
     meta.first_frame = 0;
-    Recording::new(rate, header.labels, positions, meta)
+    Recording::within_volume(rate, header.labels, positions, meta)
 }
 
 /// The sampling rate from a time column, which must increase steadily.

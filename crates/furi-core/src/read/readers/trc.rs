@@ -12,7 +12,10 @@ use super::row_lanes::{self, RowLanes, WithLanes};
 use super::text::{self, cells};
 use super::{ReadOptions, unique_labels};
 use crate::error::ReadError;
-use crate::recording::{Format, LengthUnit, Recording, SourceMeta};
+use crate::recording::{
+    Beyond, Format, LengthUnit, Recording, SourceMeta, WithinVolume, any_beyond_volume,
+    keep_within_volume,
+};
 use crate::units::Hz;
 
 /// Whether a file's first line is a TRC's.
@@ -150,7 +153,7 @@ fn read_by(
             super::native_csv::rate_from_times(&data.times)?
         }
     };
-    Recording::new(rate, labels, data.positions, meta)
+    Recording::within_volume(rate, labels, data.positions, meta)
 }
 
 fn find_line(lines: &[&str], from: usize, wanted: impl Fn(&str) -> bool) -> Option<usize> {
@@ -313,6 +316,8 @@ struct Tally {
     jumps: usize,
     wider: usize,
     shorter: usize,
+    /// The samples made missing as beyond any capture volume.
+    beyond: Beyond,
 }
 
 impl Tally {
@@ -345,12 +350,13 @@ impl Tally {
             jumps: self.jumps + next.jumps,
             wider: self.wider + next.wider,
             shorter: self.shorter + next.shorter,
+            beyond: self.beyond.then(next.beyond),
         }
     }
 }
 
 struct Rows {
-    positions: Vec<glam::Vec3>,
+    positions: WithinVolume,
     times: Vec<f64>,
     frames: usize,
     first_frame: Option<i64>,
@@ -381,7 +387,8 @@ impl Rows {
         }
         Rows {
             frames: times.len(),
-            positions,
+            // Every row was made usable as it was parsed.
+            positions: WithinVolume::checked(positions, tally.beyond),
             times,
             first_frame: tally.first_frame,
             warnings,
@@ -424,6 +431,7 @@ fn read_rows(
                 wider,
             } => {
                 tally.count(frame, shorter, wider);
+                keep_within_volume(&mut out, &mut tally.beyond);
                 times.push(time);
                 positions.extend_from_slice(&out);
             }
@@ -501,27 +509,25 @@ impl WithLanes for Stretch<'_, '_> {
         let mut rows = 0;
         for (i, line) in self.lines.iter().enumerate() {
             let out = &mut self.positions[rows * markers..(rows + 1) * markers];
-            let parsed = match parse_line_lanes(
-                lanes,
-                line,
-                sep,
-                self.to_mm,
-                self.options,
-                &mut bounds,
-                out,
-            )
-            .or_else(|| parse_line_plain(line, sep, self.to_mm, self.options, out))
-            {
+            let lanes_parse =
+                parse_line_lanes(lanes, line, sep, self.to_mm, self.options, &mut bounds, out);
+            let (parsed, all_by_lanes) = match lanes_parse {
                 Some(parsed) => parsed,
-                None => parse_line(
-                    line,
-                    self.first + i + 1,
-                    self.separator,
-                    self.to_mm,
-                    self.options,
-                    &mut row,
-                    out,
-                )?,
+                None => match parse_line_plain(line, sep, self.to_mm, self.options, out) {
+                    Some(parsed) => (parsed, false),
+                    None => (
+                        parse_line(
+                            line,
+                            self.first + i + 1,
+                            self.separator,
+                            self.to_mm,
+                            self.options,
+                            &mut row,
+                            out,
+                        )?,
+                        false,
+                    ),
+                },
             };
             if let Line::Row {
                 frame,
@@ -531,6 +537,11 @@ impl WithLanes for Stretch<'_, '_> {
             } = parsed
             {
                 tally.count(frame, shorter, wider);
+                // Four-cell groups hold no NaN: only a coordinate too large needs the
+                // sample-by-sample check.
+                if !all_by_lanes || any_beyond_volume(out) {
+                    keep_within_volume(out, &mut tally.beyond);
+                }
                 self.times[rows] = time;
                 rows += 1;
             }
@@ -541,7 +552,7 @@ impl WithLanes for Stretch<'_, '_> {
 
 /// [`parse_line_plain`] for a line of exactly the labelled markers' cells, its
 /// separators found first and its samples parsed four at a time
-/// ([`row_lanes`]); `None` for any other line.
+/// ([`row_lanes`]), and whether all of them were; `None` for any other line.
 #[inline(always)]
 fn parse_line_lanes(
     lanes: impl RowLanes,
@@ -551,7 +562,7 @@ fn parse_line_lanes(
     options: &ReadOptions,
     bounds: &mut Vec<usize>,
     out: &mut [glam::Vec3],
-) -> Option<Line> {
+) -> Option<(Line, bool)> {
     let line = line.as_bytes();
     let (count, end) = row_lanes::line_separators(lanes, line, separator, bounds);
     if end != line.len() || count != 1 + 3 * out.len() {
@@ -573,6 +584,7 @@ fn parse_line_lanes(
     let samples: &mut [f32] = bytemuck::cast_slice_mut(out);
     // bounds[k + 1] is the separator before sample k, bounds[k + 2] where it ends.
     let bounds = &bounds[1..];
+    let mut all_by_lanes = true;
     for (k, values) in samples.chunks_mut(4).enumerate() {
         let group = &bounds[4 * k..];
         if let (Ok(four_bounds), Ok(values)) = (
@@ -583,6 +595,7 @@ fn parse_line_lanes(
             *values = parsed;
             continue;
         }
+        all_by_lanes = false;
         for (i, value) in values.iter_mut().enumerate() {
             let (start, end) = (group[i] + 1, group[i + 1]);
             *value = match super::decimal::parse_f32_prefix(&line[start..]) {
@@ -595,12 +608,13 @@ fn parse_line_lanes(
     for sample in out.iter_mut() {
         *sample = text::sample(sample.x, sample.y, sample.z, to_mm, options.zeros_missing);
     }
-    Some(Line::Row {
+    let row = Line::Row {
         frame: frame.round() as i64,
         time,
         shorter: false,
         wider: false,
-    })
+    };
+    Some((row, all_by_lanes))
 }
 
 fn check_counts(header: &HeaderValues, markers: usize, frames: usize, warnings: &mut Vec<String>) {

@@ -13,6 +13,7 @@ use super::{Header, parse_cell, parse_header};
 use crate::read::readers::decimal::{self, Parts};
 use crate::read::readers::row_lanes::{self, RowLanes, WithLanes};
 use crate::read::readers::rows;
+use crate::recording::{Beyond, any_beyond_volume, keep_within_volume};
 use glam::Vec3;
 
 /// The file is not one the fast reader is sure to read as the csv-crate reader
@@ -61,16 +62,17 @@ fn is_blank(line: &[u8]) -> bool {
     line.iter().all(|&b| b == b',' || b.is_ascii_whitespace())
 }
 
-/// Parses whole lines of data into `times` and `positions`, on every core.
+/// Parses whole lines of data into `times` and `positions`, on every core, each
+/// row made usable by [`keep_within_volume`]; what that found.
 pub(crate) fn parse_data(
     data: &[u8],
     header: &Header,
     times: &mut Vec<f64>,
     positions: &mut Vec<Vec3>,
-) -> Result<(), Unusual> {
+) -> Result<Beyond, Unusual> {
     let pieces = rows::pieces(data, rows::piece_bytes(data.len()));
     let markers = header.labels.len();
-    rows::parse_parallel(
+    let beyond = rows::parse_parallel(
         &pieces,
         |piece| rows::line_count(piece),
         markers,
@@ -78,7 +80,7 @@ pub(crate) fn parse_data(
         positions,
         |piece, times, positions| parse_piece(piece, header.has_frame, markers, times, positions),
     )?;
-    Ok(())
+    Ok(beyond.into_iter().fold(Beyond::default(), Beyond::then))
 }
 
 fn parse_piece(
@@ -87,7 +89,7 @@ fn parse_piece(
     markers: usize,
     times: &mut [f64],
     positions: &mut [Vec3],
-) -> Result<(usize, ()), Unusual> {
+) -> Result<(usize, Beyond), Unusual> {
     row_lanes::with_fastest(Piece {
         piece,
         has_frame,
@@ -107,11 +109,12 @@ struct Piece<'a> {
 }
 
 impl WithLanes for Piece<'_> {
-    type Output = Result<(usize, ()), Unusual>;
+    type Output = Result<(usize, Beyond), Unusual>;
 
     #[inline(always)]
     fn run<L: RowLanes>(self, lanes: L) -> Self::Output {
         let mut rows = 0;
+        let mut beyond = Beyond::default();
         let mut bounds = Vec::new();
         let mut rest = self.piece;
         while !rest.is_empty() {
@@ -124,7 +127,12 @@ impl WithLanes for Piece<'_> {
             }
             let row = &mut self.positions[rows * self.markers..(rows + 1) * self.markers];
             match parse_row(lanes, line, commas, self.has_frame, &mut bounds, row) {
-                Some(time) if !time.is_nan() => {
+                Some((time, all_by_lanes)) if !time.is_nan() => {
+                    // Four-cell groups hold no NaN: only a coordinate too large needs
+                    // the sample-by-sample check.
+                    if !all_by_lanes || any_beyond_volume(row) {
+                        keep_within_volume(row, &mut beyond);
+                    }
                     self.times[rows] = time;
                     rows += 1;
                 }
@@ -132,12 +140,12 @@ impl WithLanes for Piece<'_> {
                 _ => return Err(Unusual),
             }
         }
-        Ok((rows, ()))
+        Ok((rows, beyond))
     }
 }
 
-/// One data row: its time, and its samples into `row`; `None` where the fast
-/// reader cannot be sure. Its `commas` were found first (into `bounds`), so that
+/// One data row: its time, and its samples into `row`, and whether all of them were
+/// parsed four at a time; `None` where the fast reader cannot be sure. Its `commas` were found first (into `bounds`), so that
 /// each cell's parse starts where the cell does, not where the cell before it ended
 /// (no cell waits for the one before); the samples are parsed four at a time, and
 /// any four that are not all short plain decimals one by one.
@@ -149,7 +157,7 @@ fn parse_row(
     has_frame: bool,
     bounds: &mut [usize],
     row: &mut [Vec3],
-) -> Option<f64> {
+) -> Option<(f64, bool)> {
     // A row of another width is the csv-crate reader's to judge.
     if commas != 3 * row.len() + usize::from(has_frame) {
         return None;
@@ -174,6 +182,7 @@ fn parse_row(
     // bounds[k] is the comma before sample k, bounds[k + 1] where it ends.
     let bounds = &bounds[time_bound..];
     let samples: &mut [f32] = bytemuck::cast_slice_mut(row);
+    let mut all_by_lanes = true;
     for (k, values) in samples.chunks_mut(4).enumerate() {
         let group = &bounds[4 * k..];
         if let (Ok(four_bounds), Ok(values)) = (
@@ -184,11 +193,12 @@ fn parse_row(
             *values = parsed;
             continue;
         }
+        all_by_lanes = false;
         for (i, value) in values.iter_mut().enumerate() {
             *value = cell(line, group[i] + 1, group[i + 1])?.value() as f32;
         }
     }
-    Some(time)
+    Some((time, all_by_lanes))
 }
 
 /// The cell `line[start..end]`: a plain decimal read from the word that ends where
