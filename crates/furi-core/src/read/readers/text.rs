@@ -22,6 +22,28 @@ pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
     }
 }
 
+/// The lines of `text`, as [`str::lines`] gives them (split at `\n`, one `\r`
+/// before it dropped, no empty line after a final line break), found by memchr on
+/// SIMD registers: `str::lines` searches a word at a time, a tenth of a fast TRC
+/// read.
+pub(crate) fn lines(text: &str) -> Vec<&str> {
+    // Grown by doubling: the slices are 16 bytes a line (a few per cent of the
+    // text), and counting the lines first was a second pass over it.
+    let mut out = Vec::new();
+    let mut start = 0;
+    for end in memchr::memchr_iter(b'\n', text.as_bytes()) {
+        // A line feed is one byte and never inside a character: `start..end` are
+        // character boundaries.
+        let line = &text[start..end];
+        out.push(line.strip_suffix('\r').unwrap_or(line));
+        start = end + 1;
+    }
+    if start < text.len() {
+        out.push(&text[start..]);
+    }
+    out
+}
+
 /// One line split into trimmed cells. Quotes around a whole cell are removed (no
 /// text format furi reads puts a separator inside quotes).
 pub(super) fn cells(line: &str, separator: char) -> Vec<&str> {
@@ -106,6 +128,27 @@ pub(super) fn number(cell: &str) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lines_are_those_of_str_lines() {
+        for text in [
+            "",
+            "\n",
+            "\n\n",
+            "a",
+            "a\n",
+            "a\r\n",
+            "a\r",
+            "\r",
+            "\r\n\r\n",
+            "a\r\r\nb",
+            "a\nb\r\nc",
+            "a\rb\nc\r",
+            "é\nü\r\n",
+        ] {
+            assert_eq!(lines(text), text.lines().collect::<Vec<_>>(), "{text:?}");
+        }
+    }
 
     #[test]
     fn latin1_and_bom_are_decoded() {

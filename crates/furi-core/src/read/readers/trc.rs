@@ -67,7 +67,7 @@ fn read_by(
     read_rows: RowsReader,
 ) -> Result<Recording, ReadError> {
     let text = text::decode(bytes);
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = text::lines(&text);
     if !lines.first().is_some_and(|l| looks_like_trc(l)) {
         return Err(ReadError::syntax(
             1,
@@ -605,8 +605,27 @@ fn parse_line_lanes(
             };
         }
     }
-    for sample in out.iter_mut() {
-        *sample = text::sample(sample.x, sample.y, sample.z, to_mm, options.zeros_missing);
+    if all_by_lanes {
+        // Every sample is finite: text::sample, without a branch per sample, and
+        // nothing to do at all for millimetres without zeros as missing (x * 1 is x).
+        if options.zeros_missing {
+            for sample in out.iter_mut() {
+                *sample = if *sample == glam::Vec3::ZERO {
+                    glam::Vec3::NAN
+                } else {
+                    *sample
+                };
+            }
+        }
+        if to_mm != 1.0 {
+            for sample in out.iter_mut() {
+                *sample *= to_mm;
+            }
+        }
+    } else {
+        for sample in out.iter_mut() {
+            *sample = text::sample(sample.x, sample.y, sample.z, to_mm, options.zeros_missing);
+        }
     }
     let row = Line::Row {
         frame: frame.round() as i64,
