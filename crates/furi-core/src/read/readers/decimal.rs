@@ -330,8 +330,43 @@ pub(crate) fn parse_f32_prefix(bytes: &[u8]) -> Option<(f32, usize)> {
     Some((value as f32, used))
 }
 
+/// Random text for the parsers' tests, the same on every machine.
+#[cfg(test)]
+pub(crate) mod random {
+    /// Marsaglia's xorshift from `state`: the same numbers on every machine.
+    pub(crate) fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
+    /// Up to `longest - 1` bytes: digits, and one byte in `one_in` from `alphabet`.
+    pub(crate) fn random_text(
+        next: &mut impl FnMut() -> u64,
+        longest: u64,
+        alphabet: &[u8],
+        one_in: u64,
+    ) -> Vec<u8> {
+        let len = (next() % longest) as usize;
+        (0..len)
+            .map(|_| {
+                let r = next();
+                if r.is_multiple_of(one_in) {
+                    alphabet[(r >> 8) as usize % alphabet.len()]
+                } else {
+                    b'0' + (r >> 8) as u8 % 10
+                }
+            })
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::random::{random_text, xorshift};
     use super::*;
 
     fn reference_f64(text: &str) -> f64 {
@@ -368,36 +403,6 @@ mod tests {
                 assert_eq!(v32.to_bits(), reference.to_bits(), "{text}");
             }
         }
-    }
-
-    /// Marsaglia's xorshift from `state`: the same numbers on every machine.
-    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        }
-    }
-
-    /// Up to `longest - 1` bytes: digits, and one byte in `one_in` from `alphabet`.
-    fn random_text(
-        next: &mut impl FnMut() -> u64,
-        longest: u64,
-        alphabet: &[u8],
-        one_in: u64,
-    ) -> Vec<u8> {
-        let len = (next() % longest) as usize;
-        (0..len)
-            .map(|_| {
-                let r = next();
-                if r.is_multiple_of(one_in) {
-                    alphabet[(r >> 8) as usize % alphabet.len()]
-                } else {
-                    b'0' + (r >> 8) as u8 % 10
-                }
-            })
-            .collect()
     }
 
     #[test]

@@ -82,6 +82,38 @@ pub(crate) fn line_separators(
     }
 }
 
+/// A row's samples into `samples`: sample k is the cell
+/// `line[bounds[k] + 1..bounds[k + 1]]`. Four at a time by [`RowLanes::four_cells`],
+/// and any four it refuses one at a time by `one(start, end)` (`None`: the row is
+/// not one the caller's fast reader reads). Whether all were parsed four at a
+/// time (then none is NaN).
+#[inline(always)]
+pub(crate) fn parse_samples(
+    lanes: impl RowLanes,
+    line: &[u8],
+    bounds: &[usize],
+    samples: &mut [f32],
+    mut one: impl FnMut(usize, usize) -> Option<f32>,
+) -> Option<bool> {
+    let mut all_by_lanes = true;
+    for (k, values) in samples.chunks_mut(4).enumerate() {
+        let group = &bounds[4 * k..];
+        if let (Ok(four_bounds), Ok(values)) = (
+            <&[usize; 5]>::try_from(group.get(..5).unwrap_or(&[])),
+            <&mut [f32; 4]>::try_from(&mut *values),
+        ) && let Some(parsed) = lanes.four_cells(line, four_bounds)
+        {
+            *values = parsed;
+            continue;
+        }
+        all_by_lanes = false;
+        for (i, value) in values.iter_mut().enumerate() {
+            *value = one(group[i] + 1, group[i + 1])?;
+        }
+    }
+    Some(all_by_lanes)
+}
+
 /// Eight bytes at a time, and one cell at a time by [`decimal::parse_cell_ending`].
 #[derive(Clone, Copy)]
 pub(crate) struct Scalar;

@@ -581,30 +581,18 @@ fn parse_line_lanes(
             _ => return None,
         },
     };
-    let samples: &mut [f32] = bytemuck::cast_slice_mut(out);
     // bounds[k + 1] is the separator before sample k, bounds[k + 2] where it ends.
-    let bounds = &bounds[1..];
-    let mut all_by_lanes = true;
-    for (k, values) in samples.chunks_mut(4).enumerate() {
-        let group = &bounds[4 * k..];
-        if let (Ok(four_bounds), Ok(values)) = (
-            <&[usize; 5]>::try_from(group.get(..5).unwrap_or(&[])),
-            <&mut [f32; 4]>::try_from(&mut *values),
-        ) && let Some(parsed) = lanes.four_cells(line, four_bounds)
-        {
-            *values = parsed;
-            continue;
-        }
-        all_by_lanes = false;
-        for (i, value) in values.iter_mut().enumerate() {
-            let (start, end) = (group[i] + 1, group[i + 1]);
-            *value = match super::decimal::parse_f32_prefix(&line[start..]) {
-                _ if start == end => f32::NAN,
-                Some((v, used)) if used == end - start => v,
-                _ => return None,
-            };
-        }
-    }
+    let all_by_lanes = row_lanes::parse_samples(
+        lanes,
+        line,
+        &bounds[1..],
+        bytemuck::cast_slice_mut(out),
+        |start, end| match super::decimal::parse_f32_prefix(&line[start..]) {
+            _ if start == end => Some(f32::NAN),
+            Some((v, used)) if used == end - start => Some(v),
+            _ => None,
+        },
+    )?;
     if all_by_lanes {
         // Every sample is finite: text::sample, without a branch per sample, and
         // nothing to do at all for millimetres without zeros as missing (x * 1 is x).

@@ -181,23 +181,13 @@ fn parse_row(
     let time = cell(line, start, bounds[time_bound])?.value();
     // bounds[k] is the comma before sample k, bounds[k + 1] where it ends.
     let bounds = &bounds[time_bound..];
-    let samples: &mut [f32] = bytemuck::cast_slice_mut(row);
-    let mut all_by_lanes = true;
-    for (k, values) in samples.chunks_mut(4).enumerate() {
-        let group = &bounds[4 * k..];
-        if let (Ok(four_bounds), Ok(values)) = (
-            <&[usize; 5]>::try_from(group.get(..5).unwrap_or(&[])),
-            <&mut [f32; 4]>::try_from(&mut *values),
-        ) && let Some(parsed) = lanes.four_cells(line, four_bounds)
-        {
-            *values = parsed;
-            continue;
-        }
-        all_by_lanes = false;
-        for (i, value) in values.iter_mut().enumerate() {
-            *value = cell(line, group[i] + 1, group[i + 1])?.value() as f32;
-        }
-    }
+    let all_by_lanes = row_lanes::parse_samples(
+        lanes,
+        line,
+        bounds,
+        bytemuck::cast_slice_mut(row),
+        |start, end| Some(cell(line, start, end)?.value() as f32),
+    )?;
     Some((time, all_by_lanes))
 }
 

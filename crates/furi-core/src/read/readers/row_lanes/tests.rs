@@ -1,4 +1,5 @@
 use super::*;
+use crate::read::readers::decimal::random::{random_text, xorshift};
 
 /// What a cell's text means to the readers' reference parser, as the f32 they keep.
 fn reference(cell: &[u8]) -> Option<f32> {
@@ -24,36 +25,6 @@ fn line_of(cells: &[Vec<u8>], sep: u8) -> (Vec<u8>, Vec<[usize; 5]>) {
         .map(|w| [w[0], w[1], w[2], w[3], w[4]])
         .collect();
     (line, groups)
-}
-
-fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    }
-}
-
-/// A cell of up to `longest - 1` bytes: mostly digits, one byte in `one_in` from
-/// `alphabet`.
-fn random_cell(
-    next: &mut impl FnMut() -> u64,
-    longest: u64,
-    alphabet: &[u8],
-    one_in: u64,
-) -> Vec<u8> {
-    let len = (next() % longest) as usize;
-    (0..len)
-        .map(|_| {
-            let r = next();
-            if r.is_multiple_of(one_in) {
-                alphabet[(r >> 8) as usize % alphabet.len()]
-            } else {
-                b'0' + (r >> 8) as u8 % 10
-            }
-        })
-        .collect()
 }
 
 /// Every implementation on this CPU gives, for a group it accepts, the reference's
@@ -148,7 +119,7 @@ fn random_cells_are_the_reference_bits_or_refused() {
     for _ in 0..groups {
         let cells: Vec<Vec<u8>> = (0..4)
             .map(|_| {
-                let mut cell = random_cell(&mut next, 11, b".-+e ", 5);
+                let mut cell = random_text(&mut next, 11, b".-+e ", 5);
                 if next().is_multiple_of(3) && !cell.is_empty() {
                     cell[0] = b'-';
                 }
