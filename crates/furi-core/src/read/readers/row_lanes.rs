@@ -194,6 +194,18 @@ pub(crate) fn with_fastest<W: WithLanes>(work: W) -> W::Output {
     work.run(Scalar)
 }
 
+/// Runs `make()` with every [`RowLanes`] this CPU has, the scalar one first: for
+/// the readers' tests, which hold the paths to the same results.
+#[cfg(test)]
+pub(crate) fn with_each<W: WithLanes>(make: impl Fn() -> W) -> Vec<W::Output> {
+    let mut out = vec![make().run(Scalar)];
+    #[cfg(target_arch = "x86_64")]
+    if let Some(lanes) = avx2::Avx2::new() {
+        out.push(lanes.run(make()));
+    }
+    out
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 

@@ -860,4 +860,89 @@ mod tests {
         assert_eq!(rec.rate(), Hz(2.0));
         assert!(rec.meta.warnings.iter().any(|w| w.contains("DataRate")));
     }
+
+    /// A stretch parsed into buffers of its own, as its coordinates' bits.
+    struct Owned {
+        lines: Vec<String>,
+        to_mm: f32,
+        options: ReadOptions,
+    }
+
+    type Parsed = (usize, usize, usize, Beyond, Vec<u64>, Vec<u32>);
+
+    impl WithLanes for Owned {
+        type Output = Parsed;
+
+        fn run<L: RowLanes>(self, lanes: L) -> Parsed {
+            let lines: Vec<&str> = self.lines.iter().map(String::as_str).collect();
+            let mut times = vec![f64::NAN; lines.len()];
+            let mut positions = vec![Vec3::NAN; lines.len() * 3];
+            let (rows, tally) = Stretch {
+                first: 0,
+                lines: &lines,
+                separator: '\t',
+                markers: 3,
+                to_mm: self.to_mm,
+                options: &self.options,
+                times: &mut times,
+                positions: &mut positions,
+            }
+            .run(lanes)
+            .unwrap();
+            let coordinates: &[f32] = bytemuck::cast_slice(&positions);
+            (
+                rows,
+                tally.shorter,
+                tally.wider,
+                tally.beyond,
+                times.iter().map(|t| t.to_bits()).collect(),
+                coordinates.iter().map(|v| v.to_bits()).collect(),
+            )
+        }
+    }
+
+    #[test]
+    fn the_scalar_and_the_vector_lanes_parse_a_stretch_to_the_same_bits() {
+        let mut lines = Vec::new();
+        for f in 0..120u32 {
+            let mut line = format!("{}\t{:.6}", f + 1, f64::from(f) / 100.0);
+            for m in 0..3u32 {
+                let v = f64::from(f * 11 + m * 5);
+                line.push_str(&match (f + m) % 7 {
+                    0 => "\t\t\t".to_string(),
+                    1 => format!("\t{:.9}\t0\t0", v / 1e3),
+                    2 => format!("\t{v:e}\t-0\t2e8"),
+                    3 => "\t0\t0\t0".to_string(),
+                    _ => format!("\t{v:.1}\t-{:.2}\t{:.3}", v / 3.0, v / 7.0),
+                });
+            }
+            // Rows shorter and wider than the labels, now and then.
+            match f % 40 {
+                13 => line.truncate(line.rfind('\t').unwrap_or(0)),
+                27 => line.push_str("\t5"),
+                _ => {}
+            }
+            lines.push(line);
+        }
+        for (to_mm, zeros_missing) in [(1.0, false), (1.0, true), (1000.0, false)] {
+            let results = row_lanes::with_each(|| Owned {
+                lines: lines.clone(),
+                to_mm,
+                options: ReadOptions { zeros_missing },
+            });
+            let (first, rest) = results.split_first().expect("the scalar lanes");
+            assert_eq!(
+                (first.0, first.1, first.2),
+                (120, 3, 3),
+                "{to_mm} {zeros_missing}"
+            );
+            assert!(
+                first.3 != Beyond::default(),
+                "no coordinate beyond the volume"
+            );
+            for other in rest {
+                assert_eq!(other, first, "{to_mm} {zeros_missing}");
+            }
+        }
+    }
 }

@@ -205,3 +205,78 @@ fn cell(line: &[u8], start: usize, end: usize) -> Option<Parts> {
         _ => Some(Parts::exact(parse_cell(&line[start..end], 0, 0).ok()?)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A piece parsed into buffers of its own.
+    struct Owned {
+        piece: Vec<u8>,
+        markers: usize,
+    }
+
+    impl WithLanes for Owned {
+        type Output = (Result<(usize, Beyond), ()>, Vec<u64>, Vec<u32>);
+
+        fn run<L: RowLanes>(self, lanes: L) -> Self::Output {
+            let rows = rows::line_count(&self.piece);
+            let mut times = vec![f64::NAN; rows];
+            let mut positions = vec![Vec3::NAN; rows * self.markers];
+            let parsed = Piece {
+                piece: &self.piece,
+                has_frame: true,
+                markers: self.markers,
+                times: &mut times,
+                positions: &mut positions,
+            }
+            .run(lanes)
+            .map_err(|_| ());
+            let coordinates: &[f32] = bytemuck::cast_slice(&positions);
+            (
+                parsed,
+                times.iter().map(|t| t.to_bits()).collect(),
+                coordinates.iter().map(|v| v.to_bits()).collect(),
+            )
+        }
+    }
+
+    #[test]
+    fn the_scalar_and_the_vector_lanes_parse_a_piece_to_the_same_bits() {
+        // Cells the four-at-a-time parse takes and cells it hands on: gaps, long
+        // decimals, exponents, a sign, a coordinate beyond any capture volume, a
+        // comment, a blank row, carriage returns.
+        let mut text = String::new();
+        for f in 0..200u32 {
+            text.push_str(&format!("{f},{:.6}", f64::from(f) / 120.0));
+            for m in 0..5u32 {
+                let v = f64::from(f * 7 + m * 13);
+                match (f + m) % 9 {
+                    0 => text.push_str(",,,"),
+                    1 => text.push_str(&format!(",{:.9},-{v:.1},{v}", v / 1e3)),
+                    2 => text.push_str(&format!(",{v:e},-0,1e9")),
+                    _ => text.push_str(&format!(",{v:.1},-{:.2},{:.3}", v / 3.0, v / 7.0)),
+                }
+            }
+            text.push_str(match f % 50 {
+                10 => "\r\n",
+                20 => "\n# a comment\n",
+                30 => "\n,,,,,,,,,,,,,,,,\n",
+                _ => "\n",
+            });
+        }
+        let results = row_lanes::with_each(|| Owned {
+            piece: text.clone().into_bytes(),
+            markers: 5,
+        });
+        let (first, rest) = results.split_first().expect("the scalar lanes");
+        assert_eq!(first.0, Ok((200, first.0.unwrap().1)));
+        assert!(
+            first.0.unwrap().1 != Beyond::default(),
+            "no coordinate beyond the volume"
+        );
+        for other in rest {
+            assert_eq!(other, first);
+        }
+    }
+}
