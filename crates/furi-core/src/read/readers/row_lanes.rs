@@ -14,12 +14,13 @@
 //! two f32), which is what the TRC reader keeps: both checked for every m below
 //! 10^8 and every d
 //! (`the_vector_parse_gives_the_correctly_rounded_f32_for_every_short_decimal`, run
-//! with `--ignored`; a sample of it runs in every test run). A division cost the
-//! vector parse a twelfth of a read. Anything
-//! that is not such a cell (an empty cell, a sign other than a leading `-`, more
-//! than eight bytes) makes the group return `None`, and the caller parses its four
-//! cells one by one as before. The separators and the line's end are found in one
-//! pass, 32 bytes at a time (in words of 8 on the scalar path), and the
+//! with `--ignored`; a sample of it runs in every test run). The division cost
+//! about a sixteenth of a read.
+//!
+//! Anything that is not such a cell (an empty cell, a sign other than a leading
+//! `-`, more than eight bytes) makes the group return `None`, and the caller parses
+//! its four cells one by one as before. The separators and the line's end are found
+//! in one pass, 32 bytes at a time (in words of 8 on the scalar path), and the
 //! separators' offsets written out without a branch per separator.
 //!
 //! The row loop is written once over [`RowLanes`], which each instruction set
@@ -62,10 +63,12 @@ pub(crate) fn line_separators(
         let (mut separators, breaks) = match rest.first_chunk::<32>() {
             Some(block) => lanes.block_marks(block, separator),
             None => {
-                // The text's last bytes, after zeros that are neither mark.
+                // The text's last bytes, padded; nothing is marked past them.
                 let mut block = [0; 32];
                 block[..rest.len()].copy_from_slice(rest);
-                lanes.block_marks(&block, separator)
+                let (separators, breaks) = lanes.block_marks(&block, separator);
+                let within = (1u32 << rest.len()) - 1;
+                (separators & within, breaks & within)
             }
         };
         if breaks != 0 {

@@ -1,10 +1,12 @@
 //! [`RowLanes`] on AVX2: separators and line feeds marked 32 bytes at a time by a
-//! byte compare and a mask move; and four cells parsed at once, each 64-bit lane holding the eight bytes of the line that
-//! end where one cell does, so the cell is the lane's last bytes, as in
+//! byte compare and a mask move; and four cells parsed at once, each 64-bit lane
+//! holding the eight bytes of the line that end where one cell does, so that the
+//! cell is the lane's last bytes, as in
 //! [`decimal::parse_cell_ending`](crate::read::readers::decimal::parse_cell_ending).
 //! The digits become an integer by two multiply-adds of adjacent bytes and one
 //! multiplication of the two halves (at most eight digits, so below 2^27 and exact in
-//! f64), which is multiplied by the f64 nearest 10^-decimals.
+//! f64), which is multiplied by the f64 nearest 10^-decimals. A `usize` is 64 bits
+//! here, so a group's five bounds load as two vectors of four.
 
 use std::arch::x86_64::*;
 
