@@ -60,9 +60,21 @@ pub(crate) fn line_separators(
     let mut at = 0;
     loop {
         let rest = &text[at.min(text.len())..];
-        let (mut separators, breaks) = match rest.first_chunk::<32>() {
-            Some(block) => lanes.block_marks(block, separator),
-            None => {
+        let last_block = text
+            .len()
+            .checked_sub(32)
+            .and_then(|at| text[at..].first_chunk());
+        let (mut separators, breaks) = match (rest.first_chunk::<32>(), last_block) {
+            (Some(block), _) => lanes.block_marks(block, separator),
+            (None, Some(block)) => {
+                // The text's last bytes as the end of its last 32, the bytes before
+                // them shifted out (no copy, as a line of a text split into lines
+                // ends in one).
+                let (separators, breaks) = lanes.block_marks(block, separator);
+                let before = 32 - rest.len() as u32;
+                (separators >> before, breaks >> before)
+            }
+            (None, None) => {
                 // The text's last bytes, padded; nothing is marked past them.
                 let mut block = [0; 32];
                 block[..rest.len()].copy_from_slice(rest);
