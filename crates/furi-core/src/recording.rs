@@ -517,6 +517,50 @@ mod tests {
     }
 
     #[test]
+    fn samples_beyond_the_volume_or_partly_nan_are_missing_and_the_far_ones_counted() {
+        let far = MAX_COORDINATE_MM * 2.0;
+        let mut samples = vec![
+            Vec3::new(1.0, f32::NAN, 2.0),
+            Vec3::new(0.0, -far, 0.0),
+            Vec3::new(f32::INFINITY, 0.0, 0.0),
+            Vec3::new(f32::NAN, far, 0.0),
+            Vec3::splat(MAX_COORDINATE_MM),
+            Vec3::new(-1.0, 2.0, -3.0),
+        ];
+        assert!(any_beyond_volume(&samples));
+        assert!(!any_beyond_volume(&samples[4..]));
+        let mut beyond = Beyond::default();
+        keep_within_volume(&mut samples[..3], &mut beyond);
+        keep_within_volume(&mut samples[3..], &mut beyond);
+        for p in &samples[..4] {
+            assert!(p.x.is_nan() && p.y.is_nan() && p.z.is_nan(), "{p}");
+        }
+        assert_eq!(
+            &samples[4..],
+            &[Vec3::splat(MAX_COORDINATE_MM), Vec3::new(-1.0, 2.0, -3.0)]
+        );
+        // The partly NaN one is missing without being counted.
+        assert_eq!(beyond.samples, 2);
+        let mut warnings = Vec::new();
+        beyond.warn(&mut warnings);
+        assert_eq!(warnings.len(), 1);
+        assert!(
+            warnings[0].starts_with("2 samples beyond any capture volume"),
+            "{warnings:?}"
+        );
+        assert!(
+            warnings[0].contains("too large for a number"),
+            "{warnings:?}"
+        );
+        let mut one = Beyond::default();
+        keep_within_volume(&mut [Vec3::new(0.0, 0.0, far)], &mut one);
+        let mut warnings = Vec::new();
+        Beyond::default().then(one).warn(&mut warnings);
+        assert!(warnings[0].starts_with("1 sample beyond"), "{warnings:?}");
+        assert!(warnings[0].contains("up to 2.000e5 mm"), "{warnings:?}");
+    }
+
+    #[test]
     fn missing_samples_read_back_as_none() {
         let rec = Recording::new(
             Hz(100.0),

@@ -144,11 +144,12 @@ impl WithLanes for Piece<'_> {
     }
 }
 
-/// One data row: its time, and its samples into `row`, and whether all of them were
-/// parsed four at a time; `None` where the fast reader cannot be sure. Its `commas` were found first (into `bounds`), so that
-/// each cell's parse starts where the cell does, not where the cell before it ended
-/// (no cell waits for the one before); the samples are parsed four at a time, and
-/// any four that are not all short plain decimals one by one.
+/// One data row: its time, its samples into `row`, and whether all of them were
+/// parsed four at a time; `None` where the fast reader cannot be sure. Its `commas`
+/// were found first (into `bounds`), so that each cell's parse starts where the cell
+/// does, not where the cell before it ended (no cell waits for the one before); the
+/// samples are parsed four at a time, and any four that are not all short plain
+/// decimals one by one.
 #[inline(always)]
 fn parse_row(
     lanes: impl RowLanes,
