@@ -60,28 +60,9 @@ pub(crate) fn line_separators(
     let mut at = 0;
     loop {
         let rest = &text[at.min(text.len())..];
-        let last_block = text
-            .len()
-            .checked_sub(32)
-            .and_then(|at| text[at..].first_chunk());
-        let (mut separators, breaks) = match (rest.first_chunk::<32>(), last_block) {
-            (Some(block), _) => lanes.block_marks(block, separator),
-            (None, Some(block)) => {
-                // The text's last bytes as the end of its last 32, the bytes before
-                // them shifted out (no copy, as a line of a text split into lines
-                // ends in one).
-                let (separators, breaks) = lanes.block_marks(block, separator);
-                let before = 32 - rest.len() as u32;
-                (separators >> before, breaks >> before)
-            }
-            (None, None) => {
-                // The text's last bytes, padded; nothing is marked past them.
-                let mut block = [0; 32];
-                block[..rest.len()].copy_from_slice(rest);
-                let (separators, breaks) = lanes.block_marks(&block, separator);
-                let within = (1u32 << rest.len()) - 1;
-                (separators & within, breaks & within)
-            }
+        let (mut separators, breaks) = match rest.first_chunk::<32>() {
+            Some(block) => lanes.block_marks(block, separator),
+            None => last_marks(lanes, text, rest.len(), separator),
         };
         if breaks != 0 {
             let line_feed = breaks.trailing_zeros();
@@ -93,6 +74,32 @@ pub(crate) fn line_separators(
         at += 32;
         if at >= text.len() {
             return (n, text.len());
+        }
+    }
+}
+
+/// [`RowLanes::block_marks`] of the last `rest` (fewer than 32) bytes of `text`.
+#[inline(always)]
+fn last_marks(lanes: impl RowLanes, text: &[u8], rest: usize, separator: u8) -> (u32, u32) {
+    match text
+        .len()
+        .checked_sub(32)
+        .and_then(|at| text[at..].first_chunk())
+    {
+        Some(block) => {
+            // As the end of the text's last 32 bytes, the bytes before them shifted
+            // out (no copy, as a line of a text split into lines ends in one).
+            let (separators, breaks) = lanes.block_marks(block, separator);
+            let before = 32 - rest as u32;
+            (separators >> before, breaks >> before)
+        }
+        None => {
+            // The whole text, padded; nothing is marked past it.
+            let mut block = [0; 32];
+            block[..rest].copy_from_slice(&text[text.len() - rest..]);
+            let (separators, breaks) = lanes.block_marks(&block, separator);
+            let within = (1u32 << rest) - 1;
+            (separators & within, breaks & within)
         }
     }
 }
