@@ -391,7 +391,7 @@ fn unit_from_height(height: f64) -> LengthUnit {
 /// Reads a BVH file.
 pub fn read(bytes: &[u8], _options: &ReadOptions) -> Result<Recording, ReadError> {
     let text = super::text::decode(bytes);
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = super::text::lines(&text);
     let motion_at = lines
         .iter()
         .position(|l| l.trim().eq_ignore_ascii_case("MOTION"))

@@ -63,7 +63,7 @@ struct MarkerColumns {
 /// Reads a Motive CSV file.
 pub fn read(bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
     let text = text::decode(bytes);
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = text::lines(&text);
     let first = lines.first().map(|l| split(l)).unwrap_or_default();
     let settings = Settings(
         first

@@ -175,7 +175,7 @@ impl Columns {
 /// Reads a QTM 3D TSV export.
 pub fn read(bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
     let text = text::decode(bytes);
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = text::lines(&text);
     let header = header_block(&lines);
     refuse_other_exports(&header)?;
     let names = header

@@ -36,7 +36,7 @@ pub(crate) fn looks_like_vicon(first_line: &str, second_line: &str) -> bool {
 /// Reads the Trajectories section of a Vicon Nexus CSV file.
 pub fn read(bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
     let text = text::decode(bytes);
-    let lines: Vec<&str> = text.lines().collect();
+    let lines = text::lines(&text);
     let start = lines
         .iter()
         .position(|l| first_cell(l).eq_ignore_ascii_case("Trajectories"))
