@@ -261,3 +261,29 @@ fn corpus_boundaries_stay_as_close_as_measured() {
     let failures = check(&cases, &bounds);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// A take that begins moving has no standing pose: the mean of its first half
+/// second is a pose of the movement, another one at another tempo. The dev split's
+/// second cut of the Phoenix dance begins so; offsetting the teacher's boundary
+/// poses by it moved the boundaries with the tempo by up to 0.077 s. Without it
+/// they stay within the bound.
+#[test]
+fn a_take_that_begins_moving_scales_with_the_tempo() {
+    let dir = tempfile::tempdir().unwrap();
+    let size = Size {
+        stories: 0,
+        real_cases: 2,
+    };
+    furi::synth::corpus::write_corpus(dir.path(), Split::Dev, size, &crate::util::real_dir())
+        .unwrap();
+    let case = Case {
+        session: dir.path().join("sessions/real_phoenix_2/take.csv"),
+        story: dir.path().join("teacher/real_phoenix_2"),
+    };
+    let bounds = Bounds {
+        tempos: vec![(0.75, 0.02), (0.8, 0.02), (1.25, 0.02), (1.33, 0.02)],
+        same: 0.0,
+    };
+    let failures = check(&[case], &bounds);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

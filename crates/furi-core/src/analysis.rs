@@ -55,6 +55,8 @@ struct SessionFeatures {
     standing: Vec<f32>,
     /// How much the pose features jitter while standing: their noise.
     standing_noise: f64,
+    /// The mean summed part speed over the standing pose (rad/s).
+    standing_speed: f64,
 }
 
 impl SessionFeatures {
@@ -65,6 +67,7 @@ impl SessionFeatures {
             parts: self.set.parts(),
             standing: &self.standing,
             standing_noise: self.standing_noise,
+            standing_speed: self.standing_speed,
         }
     }
 }
@@ -232,6 +235,7 @@ fn session_features(
     let speeds = features::speeds(&full, &set);
     let standing = features::mean_of_first(&full, standing_frames);
     let standing_noise = features::pose_noise(&full, &set, standing_frames);
+    let standing_speed = features::mean_summed_speed(&speeds, set.parts(), standing_frames);
     SessionFeatures {
         set,
         features: full.decimated(factor),
@@ -239,6 +243,7 @@ fn session_features(
         speeds,
         standing,
         standing_noise,
+        standing_speed,
     }
 }
 
@@ -431,10 +436,16 @@ fn teacher_edges(
         parts,
     );
     let standing = features::mean_of_first(&standing_features, standing_frames);
+    let standing_speed = features::mean_summed_speed(
+        &features::speeds(&standing_features, set),
+        parts,
+        standing_frames,
+    );
     edges::Teacher {
         start,
         end,
         standing,
+        standing_speed,
     }
 }
 

@@ -382,6 +382,24 @@ const MAX_SPEED_DIMS: usize = 3 * PARTS.len();
 
 /// The mean of the first `frames` rows (the standing pose, at the start of every
 /// recording).
+/// The mean over the first `frames` rows of `speeds` ([`speeds`]) of the summed
+/// speed of its `parts` (rad/s): how fast she moves there.
+pub(crate) fn mean_summed_speed(speeds: &Features, parts: usize, frames: usize) -> f64 {
+    let n = frames.min(speeds.frames());
+    if n == 0 {
+        return 0.0;
+    }
+    let total: f64 = (0..n)
+        .map(|i| {
+            speeds.row(i)[..parts]
+                .iter()
+                .map(|v| f64::from(*v))
+                .sum::<f64>()
+        })
+        .sum();
+    total / n as f64
+}
+
 pub(crate) fn mean_of_first(features: &Features, frames: usize) -> Vec<f32> {
     let n = frames.min(features.frames()).max(1).min(features.frames());
     let mut mean = vec![0.0f32; features.dims];

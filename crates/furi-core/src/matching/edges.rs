@@ -38,6 +38,14 @@ const PASS_SIDE_S: f64 = 0.15;
 const PASS_BALANCE: f64 = 0.2;
 /// and the student moving at least this share of the teacher's mean speed there.
 const PASS_MOVING_SHARE: f64 = 0.2;
+/// A dancer stands still at the start of her recording if her summed part speed
+/// there is below this share of the teacher's mean speed at the boundary (at the
+/// furi's tempo). Chosen on the dev splits (0.2, 0.3, 0.5 tried: at 0.2 and 0.3 a
+/// synthetic dancer's standing was taken for movement at slow boundaries, 22 and 4
+/// large dev boundaries worse by 0.02 s; at 0.5 two better and one worse). In one
+/// dev story the synthetic dancers stood at 0.07-0.13 of it; the real takes cut
+/// into phrases begin moving at 0.7-3.
+const STANDING_STILL_SHARE: f64 = 0.5;
 /// The distance to the pose is averaged over this much time either side.
 const PASS_SMOOTH_S: f64 = 0.02;
 
@@ -53,6 +61,8 @@ pub struct Student<'a> {
     pub standing: &'a [f32],
     /// How much the pose jitters from frame to frame while standing (feature units).
     pub standing_noise: f64,
+    /// Her mean summed part speed over the standing pose (rad/s).
+    pub standing_speed: f64,
 }
 
 /// What one boundary of the teacher's furi is placed by.
@@ -76,6 +86,8 @@ pub struct Teacher {
     pub start: TeacherEdge,
     pub end: TeacherEdge,
     pub standing: Vec<f32>,
+    /// Her mean summed part speed over the standing pose (rad/s).
+    pub standing_speed: f64,
 }
 
 fn summed(row: &[f32], parts: usize) -> f64 {
@@ -246,6 +258,32 @@ fn placed_over_filled(
     }
 }
 
+/// The posture offset of the student from the teacher, per pose dimension: the
+/// difference of their standing poses (another body or marker placement shifts
+/// every pose alike), if both stood still there; else none. A take that does not
+/// begin standing has no standing pose: the mean of its first moments is a pose of
+/// the movement, another one at another tempo, and an offset from it moves the
+/// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
+/// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
+fn posture_offset(
+    student: &Student<'_>,
+    teacher: &Teacher,
+    of_edge: &TeacherEdge,
+    tempo: f64,
+) -> Vec<f32> {
+    let still = student.standing_speed < STANDING_STILL_SHARE * of_edge.mean_speed / tempo
+        && teacher.standing_speed < STANDING_STILL_SHARE * of_edge.mean_speed;
+    (0..of_edge.pose.len())
+        .map(|d| {
+            if still {
+                student.standing[d] - teacher.standing[d]
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
 /// Places one boundary near the first pass's `guess` (frames); `tempo` is the furi's
 /// mean (session frames per teacher frame), `window` how far it may move.
 fn place_edge(
@@ -279,11 +317,12 @@ fn place_edge(
     let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
         return placed_over_filled(speeds, template, edge, search);
     };
+    let offset = posture_offset(student, teacher, of_edge, tempo);
     let target: Vec<f32> = of_edge
         .pose
         .iter()
-        .enumerate()
-        .map(|(d, p)| p + student.standing[d] - teacher.standing[d])
+        .zip(&offset)
+        .map(|(p, o)| p + o)
         .collect();
     // The pass is judged at the student's own tempo over the furi, so that the same
     // take played slower or faster passes or rests alike; not at the profile fit's

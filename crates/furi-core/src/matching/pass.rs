@@ -6,8 +6,9 @@
 //! a phrase cut out of continuous motion) starts it at the moment of passing through
 //! that pose: the movement before it is not the teacher's, so no profile of the
 //! teacher's can say when, but the pose can. Her pose is compared with the teacher's
-//! boundary pose moved by the difference of their standing poses (a body or a
-//! marker placement of its own shifts every pose alike), and the pass is a sharp
+//! boundary pose moved by the difference of their standing poses where both stood
+//! still (a body or a marker placement of its own shifts every pose alike), and the
+//! pass is a sharp
 //! minimum of their distance: it falls on both sides, which the edge of a held pose
 //! the student leaves does not, and she is moving there.
 
