@@ -8,9 +8,8 @@
 //! teacher's can say when, but the pose can. Her pose is compared with the teacher's
 //! boundary pose moved by the difference of their standing poses where both stood
 //! still (a body or a marker placement of its own shifts every pose alike), and the
-//! pass is a sharp
-//! minimum of their distance: it falls on both sides, which the edge of a held pose
-//! the student leaves does not, and she is moving there.
+//! pass is a sharp minimum of their distance: it falls on both sides, which the edge
+//! of a held pose the student leaves does not, and she is moving there.
 
 use super::boundary::Profile;
 
