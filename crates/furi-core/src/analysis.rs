@@ -55,8 +55,9 @@ struct SessionFeatures {
     standing: Vec<f32>,
     /// How much the pose features jitter while standing: their noise.
     standing_noise: f64,
-    /// The mean summed part speed over the standing pose (rad/s).
-    standing_speed: f64,
+    /// How fast she moves over the standing pose, as a share of how fast she
+    /// moves over the whole session (mean summed part speeds).
+    standing_stillness: f64,
 }
 
 impl SessionFeatures {
@@ -67,7 +68,7 @@ impl SessionFeatures {
             parts: self.set.parts(),
             standing: &self.standing,
             standing_noise: self.standing_noise,
-            standing_speed: self.standing_speed,
+            standing_stillness: self.standing_stillness,
         }
     }
 }
@@ -235,7 +236,8 @@ fn session_features(
     let speeds = features::speeds(&full, &set);
     let standing = features::mean_of_first(&full, standing_frames);
     let standing_noise = features::pose_noise(&full, &set, standing_frames);
-    let standing_speed = features::mean_summed_speed(&speeds, set.parts(), standing_frames);
+    let standing_stillness = features::mean_summed_speed(&speeds, set.parts(), standing_frames)
+        / features::mean_summed_speed(&speeds, set.parts(), speeds.frames());
     SessionFeatures {
         set,
         features: full.decimated(factor),
@@ -243,7 +245,7 @@ fn session_features(
         speeds,
         standing,
         standing_noise,
-        standing_speed,
+        standing_stillness,
     }
 }
 
@@ -436,16 +438,17 @@ fn teacher_edges(
         parts,
     );
     let standing = features::mean_of_first(&standing_features, standing_frames);
-    let standing_speed = features::mean_summed_speed(
-        &features::speeds(&standing_features, set),
-        parts,
-        standing_frames,
-    );
+    let standing_stillness =
+        features::mean_summed_speed(
+            &features::speeds(&standing_features, set),
+            parts,
+            standing_frames,
+        ) / features::mean_summed_speed(&own_speeds, parts, own_speeds.frames());
     edges::Teacher {
         start,
         end,
         standing,
-        standing_speed,
+        standing_stillness,
     }
 }
 

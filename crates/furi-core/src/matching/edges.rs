@@ -38,13 +38,16 @@ const PASS_SIDE_S: f64 = 0.15;
 const PASS_BALANCE: f64 = 0.2;
 /// and the student moving at least this share of the teacher's mean speed there.
 const PASS_MOVING_SHARE: f64 = 0.2;
-/// A dancer stands still at the start of her recording if her summed part speed
-/// there is below this share of the teacher's mean speed at the boundary (at the
-/// furi's tempo). Chosen on the dev splits (0.2, 0.3, 0.5 tried: at 0.2 and 0.3 a
-/// synthetic dancer's standing was taken for movement at slow boundaries, 22 and 4
-/// large dev boundaries worse by 0.02 s; at 0.5 two better and one worse). In one
-/// dev story the synthetic dancers stood at 0.07-0.13 of it; the real takes cut
-/// into phrases begin moving at 0.7-3.
+/// A dancer stands still at the start of her recording if she moves there at less
+/// than this share of her mean speed (summed part speeds; the student's over her
+/// session, the teacher's over her furi): a share of her own speed, so that the
+/// same take played slower or faster stands or moves alike. On the dev split the
+/// synthetic dancers stood at 0.13-0.19 (students, with their marker noise) and
+/// 0.04-0.08 (teachers), the real takes cut into phrases began at 0.61-0.85 (the
+/// Phoenix dance) and 1.1-3.5 (the Xsens teachers' slow furi); halfway was taken,
+/// not tuned. (A first version against the teacher's speed at each boundary
+/// flipped with the tempo where a boundary was slow: one synthetic take at 1.25x
+/// moved by 0.11 s.)
 const STANDING_STILL_SHARE: f64 = 0.5;
 /// The distance to the pose is averaged over this much time either side.
 const PASS_SMOOTH_S: f64 = 0.02;
@@ -61,8 +64,9 @@ pub struct Student<'a> {
     pub standing: &'a [f32],
     /// How much the pose jitters from frame to frame while standing (feature units).
     pub standing_noise: f64,
-    /// Her mean summed part speed over the standing pose (rad/s).
-    pub standing_speed: f64,
+    /// How fast she moves over the standing pose, as a share of how fast she
+    /// moves over the whole session (mean summed part speeds).
+    pub standing_stillness: f64,
 }
 
 /// What one boundary of the teacher's furi is placed by.
@@ -86,8 +90,9 @@ pub struct Teacher {
     pub start: TeacherEdge,
     pub end: TeacherEdge,
     pub standing: Vec<f32>,
-    /// Her mean summed part speed over the standing pose (rad/s).
-    pub standing_speed: f64,
+    /// How fast she moves over the standing pose, as a share of how fast she
+    /// moves over her furi (mean summed part speeds).
+    pub standing_stillness: f64,
 }
 
 fn summed(row: &[f32], parts: usize) -> f64 {
@@ -265,14 +270,9 @@ fn placed_over_filled(
 /// the movement, another one at another tempo, and an offset from it moves the
 /// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
 /// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
-fn posture_offset(
-    student: &Student<'_>,
-    teacher: &Teacher,
-    of_edge: &TeacherEdge,
-    tempo: f64,
-) -> Vec<f32> {
-    let still = student.standing_speed < STANDING_STILL_SHARE * of_edge.mean_speed / tempo
-        && teacher.standing_speed < STANDING_STILL_SHARE * of_edge.mean_speed;
+fn posture_offset(student: &Student<'_>, teacher: &Teacher, of_edge: &TeacherEdge) -> Vec<f32> {
+    let still = student.standing_stillness < STANDING_STILL_SHARE
+        && teacher.standing_stillness < STANDING_STILL_SHARE;
     (0..of_edge.pose.len())
         .map(|d| {
             if still {
@@ -317,7 +317,7 @@ fn place_edge(
     let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
         return placed_over_filled(speeds, template, edge, search);
     };
-    let offset = posture_offset(student, teacher, of_edge, tempo);
+    let offset = posture_offset(student, teacher, of_edge);
     let target: Vec<f32> = of_edge
         .pose
         .iter()
