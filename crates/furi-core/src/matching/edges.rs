@@ -270,9 +270,15 @@ fn placed_over_filled(
 /// the movement, another one at another tempo, and an offset from it moves the
 /// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
 /// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
+/// Whether both dancers stood still at the start of their recordings
+/// ([`STANDING_STILL_SHARE`]).
+fn stood_still(student: &Student<'_>, teacher: &Teacher) -> bool {
+    student.standing_stillness < STANDING_STILL_SHARE
+        && teacher.standing_stillness < STANDING_STILL_SHARE
+}
+
 fn posture_offset(student: &Student<'_>, teacher: &Teacher, of_edge: &TeacherEdge) -> Vec<f32> {
-    let still = student.standing_stillness < STANDING_STILL_SHARE
-        && teacher.standing_stillness < STANDING_STILL_SHARE;
+    let still = stood_still(student, teacher);
     (0..of_edge.pose.len())
         .map(|d| {
             if still {
@@ -359,6 +365,7 @@ fn place_edge(
         },
         None => placed_by_pose_if_undecided(
             student,
+            teacher,
             of_edge,
             Undecided {
                 speeds,
@@ -386,10 +393,16 @@ struct Undecided<'a> {
 /// between places the profile cannot tell apart).
 fn placed_by_pose_if_undecided(
     student: &Student<'_>,
+    teacher: &Teacher,
     of_edge: &TeacherEdge,
     undecided: Undecided<'_>,
 ) -> Placed {
     let Undecided { fit, search, .. } = undecided;
+    // Where the dancers stood still, the mean difference over the template is their
+    // posture offset; where they did not, there is none to know, and the mean would
+    // take up a slow, even drift of the pose, which is what a shift in time looks
+    // like there: none is taken, as for the pass ([`posture_offset`]).
+    let no_offset = vec![0.0f64; of_edge.pose.len()];
     let by_profile = Placed {
         frame: fit.frame,
         placing: Placing::Profile(fit),
@@ -407,6 +420,11 @@ fn placed_by_pose_if_undecided(
             filled: &of_edge.poses.filled,
         },
         dims: of_edge.pose.len(),
+        posture: if stood_still(student, teacher) {
+            None
+        } else {
+            Some(&no_offset)
+        },
     };
     let edge = undecided.edge;
     let as_well = |frame: &f64| {

@@ -31,14 +31,18 @@ pub struct Poses<'a> {
     pub template: Profile<'a>,
     /// How many of the first dimensions of each row are the pose.
     pub dims: usize,
+    /// A fixed posture offset per pose dimension, or None to take the mean
+    /// difference over the template at each place tried.
+    pub posture: Option<&'a [f64]>,
 }
 
 /// How badly the poses fit with the template's boundary at session frame `at`, at
 /// `tempo` session frames per teacher frame: the summed squared distance between the
 /// student's poses and the teacher's, less their mean difference (a posture offset
-/// of another body or marker placement shifts every pose alike), over how far the
-/// teacher's poses spread about their mean (so 1 is as far off as the template's
-/// own movement; `mean` is the template's mean pose, [`mean_pose`]). Samples
+/// of another body or marker placement shifts every pose alike) or the fixed offset
+/// given ([`Poses::posture`]), over how far the teacher's poses spread about their
+/// mean (so 1 is as far off as the template's own movement; `mean` is the
+/// template's mean pose, [`mean_pose`]). Samples
 /// filled over missing markers are left out; None if the template leaves the
 /// session or less than half of it was seen.
 fn misfit(poses: &Poses<'_>, mean: &[f64], edge: Edge, at: f64, tempo: f64) -> Option<f64> {
@@ -71,8 +75,12 @@ fn misfit(poses: &Poses<'_>, mean: &[f64], edge: Edge, at: f64, tempo: f64) -> O
     }
     let seen = differences.len() / dims.max(1);
     let mut offset = vec![0.0f64; dims];
-    for (k, difference) in differences.iter().enumerate() {
-        offset[k % dims] += difference / seen.max(1) as f64;
+    if let Some(fixed) = poses.posture {
+        offset.copy_from_slice(fixed);
+    } else {
+        for (k, difference) in differences.iter().enumerate() {
+            offset[k % dims] += difference / seen.max(1) as f64;
+        }
     }
     let miss: f64 = differences
         .iter()
@@ -154,6 +162,7 @@ mod tests {
                 filled: &[],
             },
             dims: 1,
+            posture: None,
         }
     }
 
@@ -196,5 +205,30 @@ mod tests {
         )
         .unwrap();
         assert!((at - 200.0).abs() < 0.5, "{at}");
+    }
+
+    #[test]
+    fn a_fixed_offset_keeps_a_slow_even_drift_from_sliding_the_template() {
+        // Where the pose drifts slowly and evenly, a template slid along it differs
+        // from it by nearly a constant, which a mean difference takes up: it fits
+        // as well anywhere. With the offset fixed (here none: the student is the
+        // teacher's take, less a small jitter of hers) the place is found. Her furi
+        // starts at frame 200.
+        let student: Vec<f32> = (0..400).map(|i| (f64::from(i) / 100.0) as f32).collect();
+        let template: Vec<f32> = (0..60)
+            .map(|i| ((200.0 + f64::from(i)) / 100.0 + 1e-3 * (1.7 * f64::from(i)).sin()) as f32)
+            .collect();
+        let free = along(&student, &template);
+        let fixed = Poses {
+            posture: Some(&[0.0]),
+            ..free
+        };
+        let at = place(&fixed, Edge::Start, around(215.0, 1.0, 30)).unwrap();
+        assert!((at - 200.0).abs() < 0.5, "{at}");
+        let slid = place(&free, Edge::Start, around(215.0, 1.0, 30)).unwrap();
+        assert!(
+            (slid - 200.0).abs() > 2.0,
+            "the mean difference found {slid}"
+        );
     }
 }
