@@ -380,8 +380,6 @@ fn part_speeds(features: &Features, parts: usize, (a, b): (usize, usize), out: &
 /// The most pose dimensions a feature set has (three for each of its parts).
 const MAX_SPEED_DIMS: usize = 3 * PARTS.len();
 
-/// The mean of the first `frames` rows (the standing pose, at the start of every
-/// recording).
 /// The mean over the first `frames` rows of `speeds` ([`speeds`]) of the summed
 /// speed of its `parts` (rad/s): how fast she moves there.
 pub(crate) fn mean_summed_speed(speeds: &Features, parts: usize, frames: usize) -> f64 {
@@ -400,6 +398,8 @@ pub(crate) fn mean_summed_speed(speeds: &Features, parts: usize, frames: usize) 
     total / n as f64
 }
 
+/// The mean of the first `frames` rows (the standing pose, at the start of every
+/// recording).
 pub(crate) fn mean_of_first(features: &Features, frames: usize) -> Vec<f32> {
     let n = frames.min(features.frames()).max(1).min(features.frames());
     let mut mean = vec![0.0f32; features.dims];

@@ -263,13 +263,6 @@ fn placed_over_filled(
     }
 }
 
-/// The posture offset of the student from the teacher, per pose dimension: the
-/// difference of their standing poses (another body or marker placement shifts
-/// every pose alike), if both stood still there; else none. A take that does not
-/// begin standing has no standing pose: the mean of its first moments is a pose of
-/// the movement, another one at another tempo, and an offset from it moves the
-/// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
-/// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
 /// Whether both dancers stood still at the start of their recordings
 /// ([`STANDING_STILL_SHARE`]).
 fn stood_still(student: &Student<'_>, teacher: &Teacher) -> bool {
@@ -277,6 +270,13 @@ fn stood_still(student: &Student<'_>, teacher: &Teacher) -> bool {
         && teacher.standing_stillness < STANDING_STILL_SHARE
 }
 
+/// The posture offset of the student from the teacher, per pose dimension: the
+/// difference of their standing poses (another body or marker placement shifts
+/// every pose alike), if both stood still there; else none. A take that does not
+/// begin standing has no standing pose: the mean of its first moments is a pose of
+/// the movement, another one at another tempo, and an offset from it moves the
+/// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
+/// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
 fn posture_offset(student: &Student<'_>, teacher: &Teacher, of_edge: &TeacherEdge) -> Vec<f32> {
     let still = stood_still(student, teacher);
     (0..of_edge.pose.len())

@@ -42,9 +42,9 @@ pub struct Poses<'a> {
 /// of another body or marker placement shifts every pose alike) or the fixed offset
 /// given ([`Poses::posture`]), over how far the teacher's poses spread about their
 /// mean (so 1 is as far off as the template's own movement; `mean` is the
-/// template's mean pose, [`mean_pose`]). Samples
-/// filled over missing markers are left out; None if the template leaves the
-/// session or less than half of it was seen.
+/// template's mean pose, [`mean_pose`]). Samples filled over missing markers are
+/// left out; None if the template leaves the session or less than half of it was
+/// seen.
 fn misfit(poses: &Poses<'_>, mean: &[f64], edge: Edge, at: f64, tempo: f64) -> Option<f64> {
     let dims = poses.dims;
     let template = poses.template.series;
