@@ -249,13 +249,14 @@ fn corpus_boundaries_stay_as_close_as_measured() {
         }
     }
     assert!(cases.len() >= 3, "{} stories", cases.len());
-    // Measured on this corpus: up to 0.060 s at 0.75, 0.080 s at 0.8, 0.123 s at
-    // 1.25 and 0.093 s at 1.33, all on one real-motion cut, in slow movement, where
-    // a boundary is placed by the pose in one take and by its neighbour's in the
-    // other (before the teacher's speeds were measured over both sides of her
-    // boundaries: 0.035, 0.097, 0.166 and 0.100 s); turned and moved, within a frame.
+    // Measured on this corpus (stop 31): up to 0.059 s at 0.75, 0.084 s at 0.8,
+    // 0.061 s at 1.25 and 0.093 s at 1.33, all on the real Xsens cut, in slow
+    // movement, where a boundary is placed by the pose in one take and by its
+    // neighbour's or the pass in the other (before the posture offset was left out
+    // for takes that begin moving: 0.060, 0.080, 0.075 and 0.093 s; the Phoenix cut
+    // now within 0.002 s, before 0.015 s); turned and moved, within a frame.
     let bounds = Bounds {
-        tempos: vec![(0.75, 0.1), (0.8, 0.1), (1.25, 0.15), (1.33, 0.12)],
+        tempos: vec![(0.75, 0.1), (0.8, 0.1), (1.25, 0.1), (1.33, 0.12)],
         same: 0.0,
     };
     let failures = check(&cases, &bounds);
