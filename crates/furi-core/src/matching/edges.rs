@@ -263,31 +263,23 @@ fn placed_over_filled(
     }
 }
 
-/// Whether both dancers stood still at the start of their recordings
-/// ([`STANDING_STILL_SHARE`]).
-fn stood_still(student: &Student<'_>, teacher: &Teacher) -> bool {
-    student.standing_stillness < STANDING_STILL_SHARE
-        && teacher.standing_stillness < STANDING_STILL_SHARE
-}
-
 /// The posture offset of the student from the teacher, per pose dimension: the
 /// difference of their standing poses (another body or marker placement shifts
-/// every pose alike), if both stood still there; else none. A take that does not
-/// begin standing has no standing pose: the mean of its first moments is a pose of
-/// the movement, another one at another tempo, and an offset from it moves the
-/// boundaries with the tempo (a real take cut into phrases played at 0.75x: the
-/// distance at every pass rose from 0.11 to 0.35, above the pass's limit).
-fn posture_offset(student: &Student<'_>, teacher: &Teacher, of_edge: &TeacherEdge) -> Vec<f32> {
-    let still = stood_still(student, teacher);
-    (0..of_edge.pose.len())
-        .map(|d| {
-            if still {
-                student.standing[d] - teacher.standing[d]
-            } else {
-                0.0
-            }
-        })
-        .collect()
+/// every pose alike), if both stood still there ([`STANDING_STILL_SHARE`]); else
+/// None, not known. A take that does not begin standing has no standing pose: the
+/// mean of its first moments is a pose of the movement, another one at another
+/// tempo, and an offset from it moves the boundaries with the tempo (a real take cut
+/// into phrases played at 0.75x: the distance at every pass rose from 0.11 to 0.35,
+/// above the pass's limit). A stillness that is not a number (a recording with no
+/// movement at all) is not still.
+fn posture_offset(student: &Student<'_>, teacher: &Teacher, dims: usize) -> Option<Vec<f32>> {
+    let still = student.standing_stillness < STANDING_STILL_SHARE
+        && teacher.standing_stillness < STANDING_STILL_SHARE;
+    still.then(|| {
+        (0..dims)
+            .map(|d| student.standing[d] - teacher.standing[d])
+            .collect()
+    })
 }
 
 /// Places one boundary near the first pass's `guess` (frames); `tempo` is the furi's
@@ -323,13 +315,16 @@ fn place_edge(
     let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
         return placed_over_filled(speeds, template, edge, search);
     };
-    let offset = posture_offset(student, teacher, of_edge);
-    let target: Vec<f32> = of_edge
-        .pose
-        .iter()
-        .zip(&offset)
-        .map(|(p, o)| p + o)
-        .collect();
+    let posture = posture_offset(student, teacher, of_edge.pose.len());
+    let target: Vec<f32> = match &posture {
+        Some(offset) => of_edge
+            .pose
+            .iter()
+            .zip(offset)
+            .map(|(p, o)| p + o)
+            .collect(),
+        None => of_edge.pose.clone(),
+    };
     // The pass is judged at the student's own tempo over the furi, so that the same
     // take played slower or faster passes or rests alike; not at the profile fit's
     // tempo, which is only as sure as the fit and slides along the valley of offset
@@ -365,7 +360,6 @@ fn place_edge(
         },
         None => placed_by_pose_if_undecided(
             student,
-            teacher,
             of_edge,
             Undecided {
                 speeds,
@@ -373,6 +367,7 @@ fn place_edge(
                 edge,
                 fit,
                 search,
+                posture_known: posture.is_some(),
             },
         ),
     }
@@ -385,6 +380,8 @@ struct Undecided<'a> {
     edge: Edge,
     fit: BoundaryFit,
     search: Search,
+    /// Whether the posture offset is known ([`posture_offset`]).
+    posture_known: bool,
 }
 
 /// The movement profile's place, unless a rival place fits almost as well: then the
@@ -393,15 +390,14 @@ struct Undecided<'a> {
 /// between places the profile cannot tell apart).
 fn placed_by_pose_if_undecided(
     student: &Student<'_>,
-    teacher: &Teacher,
     of_edge: &TeacherEdge,
     undecided: Undecided<'_>,
 ) -> Placed {
     let Undecided { fit, search, .. } = undecided;
-    // Where the dancers stood still, the mean difference over the template is their
-    // posture offset; where they did not, there is none to know, and the mean would
-    // take up a slow, even drift of the pose, which is what a shift in time looks
-    // like there: none is taken, as for the pass ([`posture_offset`]).
+    // Where the posture offset is known, the mean difference over the template is
+    // taken for it; where it is not, the mean would take up a slow, even drift of the
+    // pose, which is what a shift in time looks like there: none is taken, as for
+    // the pass.
     let no_offset = vec![0.0f64; of_edge.pose.len()];
     let by_profile = Placed {
         frame: fit.frame,
@@ -420,7 +416,7 @@ fn placed_by_pose_if_undecided(
             filled: &of_edge.poses.filled,
         },
         dims: of_edge.pose.len(),
-        posture: if stood_still(student, teacher) {
+        posture: if undecided.posture_known {
             None
         } else {
             Some(&no_offset)
