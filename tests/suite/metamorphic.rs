@@ -288,3 +288,41 @@ fn a_take_that_begins_moving_scales_with_the_tempo() {
     let failures = check(&[case], &bounds);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// A real take played slower finds each of its furi once, as at its own tempo. The
+/// dev split's fourth Xsens cut, played at 1.25x and 1.33x, had its first furi cut
+/// short and the rest of it taken by a repeat of the second that matched ten times
+/// worse than the story's furi: the two margins outweighed the first furi's whole,
+/// and the judgement then refused both, so the first furi was shown absent at
+/// confidence 0.999 (1.25x) or 1.8 s short (1.33x). Only the furi found are held
+/// here: this cut's boundaries, in slow movement, move with the tempo by more than
+/// the bound (docs/matching.md).
+#[test]
+fn a_real_take_played_slower_finds_each_furi_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let size = Size {
+        stories: 0,
+        real_cases: 4,
+    };
+    furi::synth::corpus::write_corpus(dir.path(), Split::Dev, size, &crate::util::real_dir())
+        .unwrap();
+    let story = load_story(
+        &dir.path().join("teacher/real_xsens_4"),
+        &Options::default(),
+    )
+    .unwrap();
+    let recording = read_path(&dir.path().join("sessions/real_xsens_4/take.csv")).unwrap();
+    let names =
+        |report: &Report| -> Vec<String> { boundaries(report).into_iter().map(|b| b.0).collect() };
+    let base = names(&analyse(&recording, &story, dir.path(), "base.csv"));
+    assert_eq!(base.len(), story.references.len(), "{base:?}");
+    for k in [0.75, 0.8, 1.25, 1.33] {
+        let found = names(&analyse(
+            &at_tempo(&recording, k),
+            &story,
+            dir.path(),
+            "variant.csv",
+        ));
+        assert_eq!(found, base, "tempo x{k}");
+    }
+}

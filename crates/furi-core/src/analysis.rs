@@ -152,7 +152,7 @@ pub fn analyze_prepared(
     let rule = placement::PresenceRule::default();
     let items: Vec<placement::Candidates> = matched.iter().map(|m| m.candidates.clone()).collect();
     let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
-    let placed = placement::place(&items, coarse_n, &rule);
+    let placed = placement::place_as_shown(&items, coarse_n, &rule);
     let mut furi = Vec::new();
     let mut found: Vec<(&Matched, &placement::Placed)> = Vec::new();
     for (k, m) in matched.iter().enumerate() {

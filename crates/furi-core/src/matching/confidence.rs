@@ -24,12 +24,12 @@ use super::placement::PresenceRule;
 
 /// How far the tempo may stray from the story's before the confidence halves:
 /// ln(1.5), a span half as long again as the student's tempo gives.
-const TEMPO_BAND_LN: f64 = 0.405;
+pub(crate) const TEMPO_BAND_LN: f64 = 0.405;
 /// How sharply the confidence falls beyond it (in ln units).
 const TEMPO_SOFTNESS_LN: f64 = 0.06;
 /// The score, as a multiple of the median of the story's furi, at which the
 /// confidence halves,
-const RELATIVE_COST_LIMIT: f64 = 3.0;
+pub(crate) const RELATIVE_COST_LIMIT: f64 = 3.0;
 /// and how sharply it falls beyond that.
 const RELATIVE_COST_SOFTNESS: f64 = 0.4;
 /// The factor for each boundary placed where the first pass put it, and for each

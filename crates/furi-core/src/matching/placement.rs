@@ -8,8 +8,11 @@
 //! (the median cost of matching it anywhere in the session): a real furi matches far
 //! below chance. An instance is worth placing when that ratio, plus a penalty for a
 //! length far from the reference's, is below the presence threshold; the programme
-//! maximises the total margin below it.
+//! maximises the total margin below it. The story is then placed again with only
+//! the instances the judgement of the reported spans could show as present
+//! ([`place_as_shown`]): a total margin lets two false instances outweigh one true.
 
+use super::confidence::{RELATIVE_COST_LIMIT, TEMPO_BAND_LN};
 use super::kernel::EndMatch;
 
 /// The candidates of one story item.
@@ -110,13 +113,140 @@ enum Choice {
     Repeat,
 }
 
+/// What the story's own placement says of every instance: the student's tempo over
+/// the story and how well its furi match, each the median over the placed furi.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StoryNorms {
+    /// ln(length / reference length).
+    ln_tempo: f32,
+    /// The score ([`PresenceRule::score`]).
+    score: f32,
+}
+
+impl StoryNorms {
+    /// None if nothing is placed.
+    fn of(items: &[Candidates], placed: &[Placed]) -> Option<StoryNorms> {
+        let tempos = placed
+            .iter()
+            .map(|p| ln_tempo(&items[p.item], p.start, p.end));
+        Some(StoryNorms {
+            ln_tempo: median(tempos.collect())?,
+            score: median(placed.iter().map(|p| p.score).collect())?,
+        })
+    }
+
+    /// Whether an instance from `start` to `end` of `item` could be shown as
+    /// present ([`super::confidence::of_story`]) for its tempo: within the band
+    /// about the story's.
+    fn in_tempo_band(&self, item: &Candidates, (start, end): (usize, usize)) -> bool {
+        f64::from((ln_tempo(item, start, end) - self.ln_tempo).abs()) <= TEMPO_BAND_LN
+    }
+
+    /// Whether a furi placed more than once could show this instance as present
+    /// for its score: within [`RELATIVE_COST_LIMIT`] times the story's (the
+    /// judgement holds a repeat to it).
+    fn like_the_story(&self, placed: &Placed) -> bool {
+        f64::from(placed.score) <= RELATIVE_COST_LIMIT * f64::from(self.score)
+    }
+}
+
+/// What the second placement leaves out.
+struct Admission<'a> {
+    norms: StoryNorms,
+    /// (item, start frame) of matches refused: every end the match was carried to
+    /// from that start.
+    refused: &'a [(usize, usize)],
+}
+
+impl Admission<'_> {
+    fn admits(&self, k: usize, item: &Candidates, span: (usize, usize)) -> bool {
+        self.norms.in_tempo_band(item, span) && !self.refused.contains(&(k, span.0))
+    }
+}
+
+/// The instances of furi placed more than once that are not like the story's
+/// ([`StoryNorms::like_the_story`]).
+fn unlike_repeated(placed: &[Placed], norms: &StoryNorms) -> Vec<(usize, usize)> {
+    placed
+        .iter()
+        .filter(|p| placed.iter().filter(|q| q.item == p.item).count() > 1)
+        .filter(|p| !norms.like_the_story(p))
+        .map(|p| (p.item, p.start))
+        .collect()
+}
+
+fn median(mut values: Vec<f32>) -> Option<f32> {
+    values.retain(|v| v.is_finite());
+    values.sort_by(f32::total_cmp);
+    let n = values.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(values[n / 2]),
+        _ => Some((values[n / 2 - 1] + values[n / 2]) / 2.0),
+    }
+}
+
+/// ln(length / reference length) of a match from `start` to `end` (inclusive).
+fn ln_tempo(item: &Candidates, start: usize, end: usize) -> f32 {
+    ((end + 1 - start) as f32 / item.reference_frames.max(1) as f32).ln()
+}
+
+/// Places the story items in order (`n` is the session length in frames), each
+/// instance one the judgement of the reported spans ([`super::confidence`]) could
+/// show as present: the story is placed once, its tempo and its furi's scores are
+/// the medians of what was placed, and it is placed again from the candidates
+/// within the tempo band about it, each repeat with a score within
+/// [`RELATIVE_COST_LIMIT`] times the story's. The programme maximises the total
+/// margin below the threshold, which two instances can outweigh one: a furi cut
+/// short, the rest of it taken by a repeat of the next that matched ten times worse
+/// than the story's furi, each of which the judgement then refused, while the furi
+/// whole had its frames (a real take played at 1.25x).
+pub fn place_as_shown(items: &[Candidates], n: usize, rule: &PresenceRule) -> Vec<Placed> {
+    let mut placed = place_within(items, n, rule, None);
+    let mut refused = Vec::new();
+    // The norms of a placement with false instances are not the story's: each
+    // round takes them from the round before, until the placement keeps to them.
+    for _ in 0..REFUSAL_ROUNDS {
+        let Some(norms) = StoryNorms::of(items, &placed) else {
+            break;
+        };
+        let admission = Admission {
+            norms,
+            refused: &refused,
+        };
+        let next = place_within(items, n, rule, Some(&admission));
+        let unlike = unlike_repeated(&next, &norms);
+        let settled = unlike.is_empty() && next == placed;
+        refused.extend(unlike);
+        placed = next;
+        if settled {
+            break;
+        }
+    }
+    placed
+}
+
+/// How many times the story is placed again at most.
+const REFUSAL_ROUNDS: usize = 6;
+
 /// Places the story items in order. `n` is the session length in frames.
+pub fn place(items: &[Candidates], n: usize, rule: &PresenceRule) -> Vec<Placed> {
+    place_within(items, n, rule, None)
+}
+
+/// Places the story items in order, each instance one that `admission` admits if
+/// it is given.
 ///
 /// `last[k][i]` is the best total over frames [0, i) when the last instance placed is
 /// of item k; `upto[k][i] = min(upto[k-1][i], last[k][i])` allows items to be absent.
 /// A repeat must beat the threshold by [`PresenceRule::repeat_margin`] more than a
 /// first instance.
-pub fn place(items: &[Candidates], n: usize, rule: &PresenceRule) -> Vec<Placed> {
+fn place_within(
+    items: &[Candidates],
+    n: usize,
+    rule: &PresenceRule,
+    admission: Option<&Admission<'_>>,
+) -> Vec<Placed> {
     let k_count = items.len();
     if k_count == 0 || n == 0 {
         return Vec::new();
@@ -136,11 +266,15 @@ pub fn place(items: &[Candidates], n: usize, rule: &PresenceRule) -> Vec<Placed>
             if let Some(m) = item.ends.get(end).filter(|m| m.start as usize <= end) {
                 let gain = rule.score(item, end) - rule.threshold;
                 let s = m.start as usize;
-                if gain < 0.0 && upto_prev[s] + gain < value {
+                let admitted = admission.is_none_or(|a| a.admits(k, item, (s, end)));
+                if gain < 0.0 && upto_prev[s] + gain < value && admitted {
                     value = upto_prev[s] + gain;
                     c = Choice::First;
                 }
-                if gain + repeat_margin < 0.0 && last[row + s] + gain + repeat_margin < value {
+                if gain + repeat_margin < 0.0
+                    && last[row + s] + gain + repeat_margin < value
+                    && admitted
+                {
                     value = last[row + s] + gain + repeat_margin;
                     c = Choice::Repeat;
                 }
@@ -279,6 +413,64 @@ mod tests {
         let b = item(120, 10, &[(30, 39, 0.1), (50, 59, 0.12)]);
         let c = item(120, 10, &[(80, 89, 0.1)]);
         let placed = place(&[a, b, c], 120, &PresenceRule::default());
+        assert_eq!(
+            placed.iter().map(|p| p.item).collect::<Vec<_>>(),
+            vec![0, 1, 1, 2]
+        );
+    }
+
+    fn spans(placed: &[Placed]) -> Vec<(usize, usize, usize)> {
+        placed.iter().map(|p| (p.item, p.start, p.end)).collect()
+    }
+
+    #[test]
+    fn a_furi_cut_short_beyond_the_tempo_band_is_placed_whole() {
+        // Cut short, a runs at half the story's tempo: the judgement would refuse it,
+        // and b's false instance (as like the story as a repeat must be) would have
+        // taken the rest of it.
+        let a = item(80, 20, &[(10, 33, 0.01), (10, 21, 0.04)]);
+        let b = item(80, 10, &[(22, 33, 0.05), (34, 45, 0.01)]);
+        let c = item(80, 10, &[(50, 61, 0.01)]);
+        let items = [a, b, c];
+        let rule = PresenceRule::default();
+        assert_eq!(
+            spans(&place(&items, 80, &rule)),
+            vec![(0, 10, 21), (1, 22, 33), (1, 34, 45), (2, 50, 61)],
+            "the margins of the two outweigh a whole"
+        );
+        assert_eq!(
+            spans(&place_as_shown(&items, 80, &rule)),
+            vec![(0, 10, 33), (1, 34, 45), (2, 50, 61)]
+        );
+    }
+
+    #[test]
+    fn a_repeat_unlike_the_story_does_not_cut_the_furi_before_it_short() {
+        // Cut short, a stays inside the tempo band (0.9 of the teacher's against a
+        // story of 0.75 to 1.25), and so does b's instance over a's rest; but that
+        // matches nine times worse than the story's furi, which a repeat may not.
+        let a = item(80, 20, &[(10, 33, 0.01), (10, 27, 0.04)]);
+        let b = item(80, 8, &[(28, 33, 0.09), (34, 43, 0.01)]);
+        let c = item(80, 10, &[(50, 61, 0.01)]);
+        let items = [a, b, c];
+        let rule = PresenceRule::default();
+        assert_eq!(
+            spans(&place(&items, 80, &rule)),
+            vec![(0, 10, 27), (1, 28, 33), (1, 34, 43), (2, 50, 61)],
+            "the margins of the two outweigh a whole"
+        );
+        assert_eq!(
+            spans(&place_as_shown(&items, 80, &rule)),
+            vec![(0, 10, 33), (1, 34, 43), (2, 50, 61)]
+        );
+    }
+
+    #[test]
+    fn a_repeat_like_the_story_is_still_placed_twice() {
+        let a = item(120, 10, &[(10, 19, 0.1)]);
+        let b = item(120, 10, &[(30, 39, 0.1), (50, 59, 0.12)]);
+        let c = item(120, 10, &[(80, 89, 0.1)]);
+        let placed = place_as_shown(&[a, b, c], 120, &PresenceRule::default());
         assert_eq!(
             placed.iter().map(|p| p.item).collect::<Vec<_>>(),
             vec![0, 1, 1, 2]
