@@ -263,6 +263,18 @@ fn corpus_boundaries_stay_as_close_as_measured() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The dev split's first `cases` real-motion cuts of each real take, written.
+fn dev_real_cuts(cases: usize) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let size = Size {
+        stories: 0,
+        real_cases: cases,
+    };
+    furi::synth::corpus::write_corpus(dir.path(), Split::Dev, size, &crate::util::real_dir())
+        .unwrap();
+    dir
+}
+
 /// A take that begins moving has no standing pose: the mean of its first half
 /// second is a pose of the movement, another one at another tempo. The dev split's
 /// second cut of the Phoenix dance begins so; offsetting the teacher's boundary
@@ -270,13 +282,7 @@ fn corpus_boundaries_stay_as_close_as_measured() {
 /// they stay within the bound.
 #[test]
 fn a_take_that_begins_moving_scales_with_the_tempo() {
-    let dir = tempfile::tempdir().unwrap();
-    let size = Size {
-        stories: 0,
-        real_cases: 2,
-    };
-    furi::synth::corpus::write_corpus(dir.path(), Split::Dev, size, &crate::util::real_dir())
-        .unwrap();
+    let dir = dev_real_cuts(2);
     let case = Case {
         session: dir.path().join("sessions/real_phoenix_2/take.csv"),
         story: dir.path().join("teacher/real_phoenix_2"),
@@ -299,13 +305,7 @@ fn a_take_that_begins_moving_scales_with_the_tempo() {
 /// the bound (docs/matching.md).
 #[test]
 fn a_real_take_played_slower_finds_each_furi_once() {
-    let dir = tempfile::tempdir().unwrap();
-    let size = Size {
-        stories: 0,
-        real_cases: 4,
-    };
-    furi::synth::corpus::write_corpus(dir.path(), Split::Dev, size, &crate::util::real_dir())
-        .unwrap();
+    let dir = dev_real_cuts(4);
     let story = load_story(
         &dir.path().join("teacher/real_xsens_4"),
         &Options::default(),

@@ -423,25 +423,43 @@ mod tests {
         placed.iter().map(|p| (p.item, p.start, p.end)).collect()
     }
 
-    #[test]
-    fn a_furi_cut_short_beyond_the_tempo_band_is_placed_whole() {
-        // Cut short, a runs at half the story's tempo: the judgement would refuse it,
-        // and b's false instance (as like the story as a repeat must be) would have
-        // taken the rest of it.
-        let a = item(80, 20, &[(10, 33, 0.01), (10, 21, 0.04)]);
-        let b = item(80, 10, &[(22, 33, 0.05), (34, 45, 0.01)]);
+    /// Furi a whole over 10..=33 and cut short over 10..=`short_end`; b's false
+    /// instance over the rest of a (`false_match`: its reference length and cost)
+    /// and b again from 34 to `b_end`; c over 50..=61. The placement alone cuts a
+    /// short (the margins of the two outweigh a whole); placed as shown, a is whole.
+    fn placed_whole_as_shown(short_end: usize, false_match: (usize, f32), b_end: usize) {
+        let a = item(80, 20, &[(10, 33, 0.01), (10, short_end, 0.04)]);
+        let (b_frames, false_cost) = false_match;
+        let b = item(
+            80,
+            b_frames,
+            &[(short_end + 1, 33, false_cost), (34, b_end, 0.01)],
+        );
         let c = item(80, 10, &[(50, 61, 0.01)]);
         let items = [a, b, c];
         let rule = PresenceRule::default();
         assert_eq!(
             spans(&place(&items, 80, &rule)),
-            vec![(0, 10, 21), (1, 22, 33), (1, 34, 45), (2, 50, 61)],
+            vec![
+                (0, 10, short_end),
+                (1, short_end + 1, 33),
+                (1, 34, b_end),
+                (2, 50, 61)
+            ],
             "the margins of the two outweigh a whole"
         );
         assert_eq!(
             spans(&place_as_shown(&items, 80, &rule)),
-            vec![(0, 10, 33), (1, 34, 45), (2, 50, 61)]
+            vec![(0, 10, 33), (1, 34, b_end), (2, 50, 61)]
         );
+    }
+
+    #[test]
+    fn a_furi_cut_short_beyond_the_tempo_band_is_placed_whole() {
+        // Cut short, a runs at half the story's tempo: the judgement would refuse it,
+        // and b's false instance (as like the story as a repeat must be) would have
+        // taken the rest of it.
+        placed_whole_as_shown(21, (10, 0.05), 45);
     }
 
     #[test]
@@ -449,20 +467,7 @@ mod tests {
         // Cut short, a stays inside the tempo band (0.9 of the teacher's against a
         // story of 0.75 to 1.25), and so does b's instance over a's rest; but that
         // matches nine times worse than the story's furi, which a repeat may not.
-        let a = item(80, 20, &[(10, 33, 0.01), (10, 27, 0.04)]);
-        let b = item(80, 8, &[(28, 33, 0.09), (34, 43, 0.01)]);
-        let c = item(80, 10, &[(50, 61, 0.01)]);
-        let items = [a, b, c];
-        let rule = PresenceRule::default();
-        assert_eq!(
-            spans(&place(&items, 80, &rule)),
-            vec![(0, 10, 27), (1, 28, 33), (1, 34, 43), (2, 50, 61)],
-            "the margins of the two outweigh a whole"
-        );
-        assert_eq!(
-            spans(&place_as_shown(&items, 80, &rule)),
-            vec![(0, 10, 33), (1, 34, 43), (2, 50, 61)]
-        );
+        placed_whole_as_shown(27, (8, 0.09), 43);
     }
 
     #[test]
