@@ -412,11 +412,17 @@ mod tests {
         let a = item(120, 10, &[(10, 19, 0.1)]);
         let b = item(120, 10, &[(30, 39, 0.1), (50, 59, 0.12)]);
         let c = item(120, 10, &[(80, 89, 0.1)]);
-        let placed = place(&[a, b, c], 120, &PresenceRule::default());
-        assert_eq!(
-            placed.iter().map(|p| p.item).collect::<Vec<_>>(),
-            vec![0, 1, 1, 2]
-        );
+        let items = [a, b, c];
+        // A repeat like the story's furi is placed as shown too.
+        for placed in [
+            place(&items, 120, &PresenceRule::default()),
+            place_as_shown(&items, 120, &PresenceRule::default()),
+        ] {
+            assert_eq!(
+                placed.iter().map(|p| p.item).collect::<Vec<_>>(),
+                vec![0, 1, 1, 2]
+            );
+        }
     }
 
     fn spans(placed: &[Placed]) -> Vec<(usize, usize, usize)> {
@@ -468,18 +474,6 @@ mod tests {
         // story of 0.75 to 1.25), and so does b's instance over a's rest; but that
         // matches nine times worse than the story's furi, which a repeat may not.
         placed_whole_as_shown(27, (8, 0.09), 43);
-    }
-
-    #[test]
-    fn a_repeat_like_the_story_is_still_placed_twice() {
-        let a = item(120, 10, &[(10, 19, 0.1)]);
-        let b = item(120, 10, &[(30, 39, 0.1), (50, 59, 0.12)]);
-        let c = item(120, 10, &[(80, 89, 0.1)]);
-        let placed = place_as_shown(&[a, b, c], 120, &PresenceRule::default());
-        assert_eq!(
-            placed.iter().map(|p| p.item).collect::<Vec<_>>(),
-            vec![0, 1, 1, 2]
-        );
     }
 
     #[test]
