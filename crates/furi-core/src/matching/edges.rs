@@ -394,11 +394,6 @@ fn placed_by_pose_if_undecided(
     undecided: Undecided<'_>,
 ) -> Placed {
     let Undecided { fit, search, .. } = undecided;
-    // Where the posture offset is known, the mean difference over the template is
-    // taken for it; where it is not, the mean would take up a slow, even drift of the
-    // pose, which is what a shift in time looks like there: none is taken, as for
-    // the pass.
-    let no_offset = vec![0.0f64; of_edge.pose.len()];
     let by_profile = Placed {
         frame: fit.frame,
         placing: Placing::Profile(fit),
@@ -406,6 +401,11 @@ fn placed_by_pose_if_undecided(
     if fit.margin() >= trajectory::UNDECIDED_MARGIN {
         return by_profile;
     }
+    // Where the posture offset is known, the mean difference over the template is
+    // taken for it; where it is not, the mean would take up a slow, even drift of the
+    // pose, which is what a shift in time looks like there: none is taken, as for
+    // the pass.
+    let no_offset = vec![0.0f64; of_edge.pose.len()];
     let poses = Poses {
         student: Profile {
             series: student.features.series(),
