@@ -109,7 +109,8 @@ struct Case {
 struct Bounds {
     /// Tempo factors with their bound beyond one frame.
     tempos: Vec<(f64, f64)>,
-    /// The bound beyond one frame for turned/moved and for the cut.
+    /// The bound beyond one frame for turned/moved and for the cut (infinite: not
+    /// tried).
     same: f64,
 }
 
@@ -141,6 +142,9 @@ fn check(cases: &[Case], bounds: &Bounds) -> Vec<String> {
         };
         for &(k, bound) in &bounds.tempos {
             check_one(format!("tempo x{k}"), &at_tempo(&recording, k), k, bound);
+        }
+        if bounds.same.is_infinite() {
+            continue;
         }
         let turned = turned_and_moved(&recording, 137.0, Vec3::new(900.0, 0.0, -650.0));
         check_one(
@@ -192,6 +196,21 @@ fn sample_boundaries_scale_with_the_tempo() {
     let bounds = Bounds {
         tempos: vec![(0.75, 0.02), (0.8, 0.02), (1.25, 0.02), (1.33, 0.02)],
         same: 0.0,
+    };
+    let failures = check(&sample_cases(), &bounds);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A student who dances the whole story far faster than her teacher is matched at
+/// her own tempo. The samples' students dance at 0.9-1.2 of the teacher's tempo;
+/// played at 0.55x and 0.6x some furi last less than half the teacher's, beyond
+/// the kernel's slope limit: before the teacher was played at the story's tempo, a
+/// furi was lost or its boundary moved by up to 0.13 s more than the tempo says.
+#[test]
+fn a_story_danced_far_faster_scales_with_the_tempo() {
+    let bounds = Bounds {
+        tempos: vec![(0.55, 0.02), (0.6, 0.02)],
+        same: f64::INFINITY,
     };
     let failures = check(&sample_cases(), &bounds);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -261,6 +280,38 @@ fn corpus_boundaries_stay_as_close_as_measured() {
     };
     let failures = check(&cases, &bounds);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every take of the small dev corpus, played at 0.6x, finds the furi it finds at
+/// its own tempo. Its students dance at 0.7-1.4 of the teacher's tempo, so at 0.6x
+/// a furi may last less than half the teacher's: the kernel could not match it
+/// whole, and it was shown absent at confidence up to 1.00 (23 of 82 furi on the
+/// dev split).
+#[test]
+fn a_corpus_take_danced_far_faster_finds_the_same_furi() {
+    let (dir, truth) = crate::util::written_corpus(Split::Dev, Size::SMALL);
+    let names =
+        |report: &Report| -> Vec<String> { boundaries(report).into_iter().map(|b| b.0).collect() };
+    let mut lost = Vec::new();
+    for s in &truth.sessions {
+        let story = load_story(
+            &dir.path().join("teacher").join(&s.story),
+            &Options::default(),
+        )
+        .unwrap();
+        let recording = read_path(&dir.path().join(&s.file)).unwrap();
+        let base = names(&analyse(&recording, &story, dir.path(), "base.csv"));
+        let faster = names(&analyse(
+            &at_tempo(&recording, 0.6),
+            &story,
+            dir.path(),
+            "variant.csv",
+        ));
+        if faster != base {
+            lost.push(format!("{}: {base:?} then {faster:?}", s.file));
+        }
+    }
+    assert!(lost.is_empty(), "{}", lost.join("\n"));
 }
 
 /// The dev split's first `cases` real-motion cuts of each real take, written.

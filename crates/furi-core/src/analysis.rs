@@ -6,7 +6,7 @@ use crate::compare::ma::Side;
 use crate::compare::{against_teacher, band};
 use crate::error::{AnalysisError, Error};
 use crate::matching::{
-    self, Reference as KernelReference, align, anchored, confidence, edges, placement,
+    self, Reference as KernelReference, align, anchored, confidence, edges, kernel, placement,
 };
 use crate::report::{self, FuriResult, Report};
 use crate::story::{Reference, Story};
@@ -22,8 +22,13 @@ pub use crate::read::prepare::{
 struct Matched<'a> {
     reference: &'a Reference,
     candidates: placement::Candidates,
-    /// The reference's furi features at the session's rate, at the matching rate.
+    /// The reference's furi features at the session's rate, at the matching rate,
+    /// played at the story's tempo where the student's is beyond the kernel's reach
+    /// ([`story_stretch`]): what the first pass matched and the alignment follows.
     features: Features,
+    /// How many frames the teacher's furi lasts at the matching rate, not played at
+    /// the story's tempo: what a furi's tempo is measured against.
+    teacher_frames: usize,
     /// What the boundaries are placed by, at the session's full rate.
     edges: edges::Teacher,
     /// The holds of the teacher's furi (as [`teacher_side`] finds them).
@@ -152,7 +157,25 @@ pub fn analyze_prepared(
     let rule = placement::PresenceRule::default();
     let items: Vec<placement::Candidates> = matched.iter().map(|m| m.candidates.clone()).collect();
     let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
-    let placed = placement::place_as_shown(&items, coarse_n, &rule);
+    let mut placed = placement::place_as_shown(&items, coarse_n, &rule);
+    if let Some(stretch) = story_stretch(&items, &placed) {
+        let again: Vec<Option<(Features, placement::Candidates)>> = matched
+            .par_iter()
+            .map(|m| {
+                let sf = &session_sets[m.session_features];
+                matched_at_tempo(session, m, sf, factor, stretch)
+            })
+            .collect();
+        for (m, again) in matched.iter_mut().zip(again) {
+            if let Some((features, candidates)) = again {
+                m.features = features;
+                m.candidates = candidates;
+            }
+        }
+        let items: Vec<placement::Candidates> =
+            matched.iter().map(|m| m.candidates.clone()).collect();
+        placed = placement::place_as_shown(&items, coarse_n, &rule);
+    }
     let mut furi = Vec::new();
     let mut found: Vec<(&Matched, &placement::Placed)> = Vec::new();
     for (k, m) in matched.iter().enumerate() {
@@ -318,6 +341,7 @@ fn match_reference<'a>(
             reference_frames,
             chance,
         },
+        teacher_frames: ref_features.frames(),
         features: ref_features,
         edges,
         teacher_holds,
@@ -328,7 +352,8 @@ fn match_reference<'a>(
 
 /// The subsequence matches of the teacher's furi (its features at the matching
 /// rate, or the barycenter of its takes) over the whole session, and the frames of
-/// what was matched.
+/// what was matched. `rate` is the session's, or the rate the teacher's furi is
+/// played at to match the story's tempo ([`matched_at_tempo`]).
 fn search_session(
     reference: &Reference,
     ref_features: &Features,
@@ -350,6 +375,47 @@ fn search_session(
         matching::subsequence(&kernel_ref, sf.features.series()),
         found_by.frames(),
     )
+}
+
+/// The tempo (session frames per teacher frame) to play the teacher's furi at
+/// before matching the story again, or None to keep the first pass. The kernel
+/// follows a match only within its slope limits ([`kernel::SLOPE_LIMIT`]) of the
+/// reference's tempo, and the judgement admits any furi within its tempo band
+/// ([`confidence::TEMPO_BAND_LN`]) of the student's over the story: where that band
+/// about her tempo leaves the kernel's reach, her furi danced faster or slower than
+/// the rest of her story cannot be matched whole, and are shown absent however well
+/// they match. Played at her tempo, the kernel's reach is centred on her.
+fn story_stretch(items: &[placement::Candidates], placed: &[placement::Placed]) -> Option<f64> {
+    let tempo = placement::story_tempo(items, placed)?;
+    (tempo.ln().abs() + confidence::TEMPO_BAND_LN > kernel::SLOPE_LIMIT.ln()).then_some(tempo)
+}
+
+/// The teacher's furi played at `stretch` (session frames per teacher frame) and its
+/// matches over the session, as [`match_reference`] finds them at her own tempo; the
+/// candidates' reference length stays hers, so that tempos keep their meaning. None
+/// where the furi played so would not fit the session twice over.
+fn matched_at_tempo(
+    session: &PreparedRecording,
+    m: &Matched,
+    sf: &SessionFeatures,
+    factor: usize,
+    stretch: f64,
+) -> Option<(Features, placement::Candidates)> {
+    let played_at = Hz(session.body.rate.0 * stretch);
+    let frames = teacher_frames(m.reference, played_at);
+    let (_, full) = teacher_features(m.reference, &sf.set, played_at, &frames);
+    let features = full.decimated(factor);
+    if features.frames() < 2 || features.frames() > 2 * sf.features.frames() {
+        return None;
+    }
+    let (ends, _) = search_session(m.reference, &features, sf, played_at, factor);
+    let chance = placement::chance_level(&ends);
+    let candidates = placement::Candidates {
+        ends,
+        chance,
+        ..m.candidates
+    };
+    Some((features, candidates))
 }
 
 /// The teacher's furi features computed from the furi's own frames only (the held
@@ -474,7 +540,7 @@ fn found_span(
     options: &Options,
 ) -> FoundSpan {
     let n = session.body.frame_count();
-    let tempo = (coarse.end - coarse.start) as f64 / (m.features.frames().max(2) - 1) as f64;
+    let tempo = (coarse.end - coarse.start) as f64 / (m.teacher_frames.max(2) - 1) as f64;
     // Back to full-rate frames: the coarse frame c covers [c f, (c + 1) f).
     let p = &placement::Placed {
         start: coarse.start * factor,

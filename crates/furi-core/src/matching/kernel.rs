@@ -20,6 +20,10 @@
 //! twice as fast on many dimensions. The recurrence and its arithmetic are fixed here;
 //! the SIMD paths in [`super::simd`] must reproduce them to the bit.
 
+/// The step pattern's slope limit: a match spans from 1/this to this many times the
+/// reference's frames.
+pub(crate) const SLOPE_LIMIT: f64 = 2.0;
+
 /// A feature series: `frames` rows of `dims` values, row-major.
 #[derive(Clone, Copy, Debug)]
 pub struct Series<'a> {

@@ -226,6 +226,12 @@ pub fn place_as_shown(items: &[Candidates], n: usize, rule: &PresenceRule) -> Ve
     placed
 }
 
+/// The student's tempo over the story (the median over the placed furi of length /
+/// reference length); None if nothing is placed.
+pub fn story_tempo(items: &[Candidates], placed: &[Placed]) -> Option<f64> {
+    StoryNorms::of(items, placed).map(|norms| f64::from(norms.ln_tempo).exp())
+}
+
 /// How many times the story is placed again at most.
 const REFUSAL_ROUNDS: usize = 6;
 
