@@ -285,8 +285,8 @@ fn corpus_boundaries_stay_as_close_as_measured() {
 /// Every take of the small dev corpus, played at 0.6x, finds the furi it finds at
 /// its own tempo. Its students dance at 0.7-1.4 of the teacher's tempo, so at 0.6x
 /// a furi may last less than half the teacher's: the kernel could not match it
-/// whole, and it was shown absent at confidence up to 1.00 (23 of 82 furi on the
-/// dev split).
+/// whole, and it was shown absent at confidence up to 1.00 (23 furi in the dev
+/// split's 41 takes).
 #[test]
 fn a_corpus_take_danced_far_faster_finds_the_same_furi() {
     let (dir, truth) = crate::util::written_corpus(Split::Dev, Size::SMALL);

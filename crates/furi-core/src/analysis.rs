@@ -1053,6 +1053,48 @@ mod tests {
     use super::*;
     use crate::matching::boundary::BoundaryFit;
 
+    /// A story of furi of 100 frames each, placed at `lengths`.
+    fn story_at(lengths: &[usize]) -> Option<f64> {
+        let items: Vec<placement::Candidates> = lengths
+            .iter()
+            .map(|_| placement::Candidates {
+                ends: Vec::new(),
+                reference_frames: 100,
+                chance: 1.0,
+            })
+            .collect();
+        let mut start = 0;
+        let placed: Vec<placement::Placed> = lengths
+            .iter()
+            .enumerate()
+            .map(|(item, &length)| {
+                let p = placement::Placed {
+                    item,
+                    start,
+                    end: start + length - 1,
+                    cost: 0.1,
+                    score: 0.1,
+                };
+                start += length;
+                p
+            })
+            .collect();
+        story_stretch(&items, &placed)
+    }
+
+    #[test]
+    fn the_teacher_is_played_at_the_story_tempo_only_beyond_the_kernels_reach() {
+        // The band of ln 1.5 about the story's tempo stays within the slope limit
+        // of 2 up to a tempo of 2 / 1.5, either way.
+        assert_eq!(story_at(&[100, 120, 130]), None);
+        assert_eq!(story_at(&[80, 78, 76]), None);
+        let slow = story_at(&[130, 140, 150]).unwrap();
+        assert!((slow - 1.4).abs() < 1e-6, "{slow}");
+        let fast = story_at(&[60, 70, 80]).unwrap();
+        assert!((fast - 0.7).abs() < 1e-6, "{fast}");
+        assert_eq!(story_at(&[]), None);
+    }
+
     fn fit(cost: f32, rival_cost: f32) -> Option<edges::Placing> {
         Some(edges::Placing::Profile(BoundaryFit {
             frame: 0.0,
