@@ -159,19 +159,7 @@ pub fn analyze_prepared(
     let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
     let mut placed = placement::place_as_shown(&items, coarse_n, &rule);
     if let Some(stretch) = story_stretch(&items, &placed) {
-        let again: Vec<Option<(Features, placement::Candidates)>> = matched
-            .par_iter()
-            .map(|m| {
-                let sf = &session_sets[m.session_features];
-                matched_at_tempo(session, m, sf, factor, stretch)
-            })
-            .collect();
-        for (m, again) in matched.iter_mut().zip(again) {
-            if let Some((features, candidates)) = again {
-                m.features = features;
-                m.candidates = candidates;
-            }
-        }
+        match_again_at_tempo(session, &mut matched, &session_sets, factor, stretch);
         let items: Vec<placement::Candidates> =
             matched.iter().map(|m| m.candidates.clone()).collect();
         placed = placement::place_as_shown(&items, coarse_n, &rule);
@@ -388,6 +376,30 @@ fn search_session(
 fn story_stretch(items: &[placement::Candidates], placed: &[placement::Placed]) -> Option<f64> {
     let tempo = placement::story_tempo(items, placed)?;
     (tempo.ln().abs() + confidence::TEMPO_BAND_LN > kernel::SLOPE_LIMIT.ln()).then_some(tempo)
+}
+
+/// Every reference matched again with the teacher's furi played at `stretch`
+/// ([`matched_at_tempo`]), on both cores; one that cannot be keeps its first pass.
+fn match_again_at_tempo(
+    session: &PreparedRecording,
+    matched: &mut [Matched],
+    session_sets: &[SessionFeatures],
+    factor: usize,
+    stretch: f64,
+) {
+    let again: Vec<Option<(Features, placement::Candidates)>> = matched
+        .par_iter()
+        .map(|m| {
+            let sf = &session_sets[m.session_features];
+            matched_at_tempo(session, m, sf, factor, stretch)
+        })
+        .collect();
+    for (m, again) in matched.iter_mut().zip(again) {
+        if let Some((features, candidates)) = again {
+            m.features = features;
+            m.candidates = candidates;
+        }
+    }
 }
 
 /// The teacher's furi played at `stretch` (session frames per teacher frame) and its
