@@ -29,6 +29,9 @@ struct Matched<'a> {
     /// How many frames the teacher's furi lasts at the matching rate, not played at
     /// the story's tempo: what a furi's tempo is measured against.
     teacher_frames: usize,
+    /// The teacher's furi features at her own rate ([`teacher_features`]), kept to
+    /// play them at the story's tempo and let go once the story is placed.
+    own_features: Option<Features>,
     /// What the boundaries are placed by, at the session's full rate.
     edges: edges::Teacher,
     /// The holds of the teacher's furi (as [`teacher_side`] finds them).
@@ -163,6 +166,9 @@ pub fn analyze_prepared(
         let items: Vec<placement::Candidates> =
             matched.iter().map(|m| m.candidates.clone()).collect();
         placed = placement::place_as_shown(&items, coarse_n, &rule);
+    }
+    for m in &mut matched {
+        m.own_features = None;
     }
     let mut furi = Vec::new();
     let mut found: Vec<(&Matched, &placement::Placed)> = Vec::new();
@@ -331,6 +337,7 @@ fn match_reference<'a>(
         },
         teacher_frames: ref_features.frames(),
         features: ref_features,
+        own_features: Some(own),
         edges,
         teacher_holds,
         session_features,
@@ -415,8 +422,11 @@ fn matched_at_tempo(
 ) -> Option<(Features, placement::Candidates)> {
     let played_at = Hz(session.body.rate.0 * stretch);
     let frames = teacher_frames(m.reference, played_at);
-    let (_, full) = teacher_features(m.reference, &sf.set, played_at, &frames);
-    let features = full.decimated(factor);
+    let features = m
+        .own_features
+        .as_ref()?
+        .sampled_at(played_at, frames.forwards())
+        .decimated(factor);
     if features.frames() < 2 || features.frames() > 2 * sf.features.frames() {
         return None;
     }
