@@ -167,6 +167,7 @@ pub fn analyze_prepared(
             matched.iter().map(|m| m.candidates.clone()).collect();
         placed = placement::place_as_shown(&items, coarse_n, &rule);
     }
+    // Kept past here, they raised the peak (the spans' comparisons come next).
     for m in &mut matched {
         m.own_features = None;
     }
