@@ -148,7 +148,8 @@ fn falling(x: f64, at: f64, softness: f64) -> f64 {
     1.0 / (1.0 + ((x - at) / softness).exp())
 }
 
-fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
+/// The median; None if there are no values.
+pub(crate) fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
     let mut v: Vec<f64> = values.collect();
     if v.is_empty() {
         return None;

@@ -12,7 +12,7 @@
 //! the instances the judgement of the reported spans could show as present
 //! ([`place_as_shown`]): a total margin lets two false instances outweigh one true.
 
-use super::confidence::{RELATIVE_COST_LIMIT, TEMPO_BAND_LN};
+use super::confidence::{RELATIVE_COST_LIMIT, TEMPO_BAND_LN, median};
 use super::kernel::EndMatch;
 
 /// The candidates of one story item.
@@ -130,8 +130,8 @@ impl StoryNorms {
             .iter()
             .map(|p| ln_tempo(&items[p.item], p.start, p.end));
         Some(StoryNorms {
-            ln_tempo: median(tempos.collect())?,
-            score: median(placed.iter().map(|p| p.score).collect())?,
+            ln_tempo: finite_median(tempos)?,
+            score: finite_median(placed.iter().map(|p| p.score))?,
         })
     }
 
@@ -175,15 +175,12 @@ fn unlike_repeated(placed: &[Placed], norms: &StoryNorms) -> Vec<(usize, usize)>
         .collect()
 }
 
-fn median(mut values: Vec<f32>) -> Option<f32> {
-    values.retain(|v| v.is_finite());
-    values.sort_by(f32::total_cmp);
-    let n = values.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(values[n / 2]),
-        _ => Some((values[n / 2 - 1] + values[n / 2]) / 2.0),
-    }
+/// The median of the finite values; None if there are none. Taken in f64 and
+/// rounded back, it is the f32 median to the bit where the two middle values lie
+/// within 2^29 of each other (their sum is then exact in f64, and halving commutes
+/// with rounding), as tempos and scores of one story do.
+fn finite_median(values: impl Iterator<Item = f32>) -> Option<f32> {
+    median(values.map(f64::from).filter(|v| v.is_finite())).map(|m| m as f32)
 }
 
 /// ln(length / reference length) of a match from `start` to `end` (inclusive).
