@@ -100,6 +100,11 @@ fn worst_deviation(base: &[(String, f64, f64)], variant: &[(String, f64, f64)], 
         .fold(0.0, f64::max)
 }
 
+/// The furi found, in time order.
+fn furi_names(report: &Report) -> Vec<String> {
+    boundaries(report).into_iter().map(|b| b.0).collect()
+}
+
 /// One session and the bounds it is held to.
 struct Case {
     session: PathBuf,
@@ -290,8 +295,6 @@ fn corpus_boundaries_stay_as_close_as_measured() {
 #[test]
 fn a_corpus_take_danced_far_faster_finds_the_same_furi() {
     let (dir, truth) = crate::util::written_corpus(Split::Dev, Size::SMALL);
-    let names =
-        |report: &Report| -> Vec<String> { boundaries(report).into_iter().map(|b| b.0).collect() };
     let mut lost = Vec::new();
     for s in &truth.sessions {
         let story = load_story(
@@ -300,8 +303,8 @@ fn a_corpus_take_danced_far_faster_finds_the_same_furi() {
         )
         .unwrap();
         let recording = read_path(&dir.path().join(&s.file)).unwrap();
-        let base = names(&analyse(&recording, &story, dir.path(), "base.csv"));
-        let faster = names(&analyse(
+        let base = furi_names(&analyse(&recording, &story, dir.path(), "base.csv"));
+        let faster = furi_names(&analyse(
             &at_tempo(&recording, 0.6),
             &story,
             dir.path(),
@@ -363,12 +366,10 @@ fn a_real_take_played_slower_finds_each_furi_once() {
     )
     .unwrap();
     let recording = read_path(&dir.path().join("sessions/real_xsens_4/take.csv")).unwrap();
-    let names =
-        |report: &Report| -> Vec<String> { boundaries(report).into_iter().map(|b| b.0).collect() };
-    let base = names(&analyse(&recording, &story, dir.path(), "base.csv"));
+    let base = furi_names(&analyse(&recording, &story, dir.path(), "base.csv"));
     assert_eq!(base.len(), story.references.len(), "{base:?}");
     for k in [0.75, 0.8, 1.25, 1.33] {
-        let found = names(&analyse(
+        let found = furi_names(&analyse(
             &at_tempo(&recording, k),
             &story,
             dir.path(),

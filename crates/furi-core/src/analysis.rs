@@ -158,14 +158,12 @@ pub fn analyze_prepared(
         return Err(fail(AnalysisError::Cancelled));
     }
     let rule = placement::PresenceRule::default();
-    let items: Vec<placement::Candidates> = matched.iter().map(|m| m.candidates.clone()).collect();
+    let items = candidates_of(&matched);
     let coarse_n = session_sets.first().map_or(0, |s| s.features.frames());
     let mut placed = placement::place_as_shown(&items, coarse_n, &rule);
     if let Some(stretch) = story_stretch(&items, &placed) {
         match_again_at_tempo(session, &mut matched, &session_sets, factor, stretch);
-        let items: Vec<placement::Candidates> =
-            matched.iter().map(|m| m.candidates.clone()).collect();
-        placed = placement::place_as_shown(&items, coarse_n, &rule);
+        placed = placement::place_as_shown(&candidates_of(&matched), coarse_n, &rule);
     }
     // Kept past here, they raised the peak (the spans' comparisons come next).
     for m in &mut matched {
@@ -239,6 +237,11 @@ pub fn analyze_prepared(
     report.warnings.extend(story.warnings());
     report.warnings.extend(story_warnings);
     Ok(report)
+}
+
+/// Every reference's candidates, in story order, for the placement.
+fn candidates_of(matched: &[Matched]) -> Vec<placement::Candidates> {
+    matched.iter().map(|m| m.candidates.clone()).collect()
 }
 
 /// The session's features for one set of parts: at the full rate and at the
