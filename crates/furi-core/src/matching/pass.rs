@@ -50,8 +50,9 @@ pub(crate) struct Around {
 /// The moment, within `reach` frames of `guess`, when the student passes through
 /// `target` (a pose: the first `target.len()` dimensions of `pose`), by the rule; of
 /// several passes, the one furthest in the direction `inwards` (+1 into the furi from
-/// a start, -1 from an end); None if she does not pass through it there. `speed` holds the summed speed of the parts
-/// in its first `parts` dimensions.
+/// a start, -1 from an end), or her [`last_visit`] to the pose beyond it; None if she
+/// does not pass through it there. `speed` holds the summed speed of the parts in its
+/// first `parts` dimensions.
 pub(crate) fn pass_through(
     pose: &Profile<'_>,
     speed: &Profile<'_>,
@@ -137,7 +138,7 @@ pub(crate) fn pass_through(
             best = Some(i);
         }
     }
-    let i = best?;
+    let i = last_visit(best?, (lo, hi), inwards, rule, &distance, &summed_speed);
     let d = distance(i);
     // The pass is where the distance comes within half the rise of its least, in the
     // middle: a student who passes slowly lingers near the pose, and the frame nearest
@@ -165,6 +166,44 @@ pub(crate) fn pass_through(
         (Some(left), Some(right)) => Some((left + right) / 2.0),
         _ => Some(i as f64),
     }
+}
+
+/// The student's last visit to the pose before the furi (first after it), from the
+/// pass at `i` inwards: a local minimum closer than `rule.close` where she is moving,
+/// after a rise of at least `rule.rise` above it since the visit before. The furi
+/// starts where she leaves the pose for the last time (ends where she first arrives):
+/// a later visit that cannot be judged a pass by itself (its far side not seen, or a
+/// ma's small movement before it) makes the earlier pass the end of the furi before.
+fn last_visit(
+    i: usize,
+    (lo, hi): (usize, usize),
+    inwards: f64,
+    rule: PassRule,
+    distance: &impl Fn(usize) -> f64,
+    summed_speed: &impl Fn(usize) -> f64,
+) -> usize {
+    let inner: Box<dyn Iterator<Item = usize>> = if inwards > 0.0 {
+        Box::new(i + 1..=hi)
+    } else {
+        Box::new((lo..i).rev())
+    };
+    let (mut last, mut highest) = (i, distance(i));
+    for j in inner {
+        let d = distance(j);
+        if !d.is_finite() {
+            continue;
+        }
+        highest = highest.max(d);
+        let is_minimum = d <= distance(j - 1) && d < distance(j + 1);
+        if is_minimum
+            && d < rule.close
+            && highest - d >= rule.rise
+            && summed_speed(j) >= rule.moving
+        {
+            (last, highest) = (j, d);
+        }
+    }
+    last
 }
 
 #[cfg(test)]
@@ -228,6 +267,49 @@ mod tests {
         let end = find_from(&pose, &speed, 40.0, -1.0).unwrap();
         assert!((start - 50.25).abs() < 0.1, "{start}");
         assert!((end - 30.25).abs() < 0.1, "{end}");
+    }
+
+    /// The pose passed at frames 30.25 and 50.25, away from it in a ma between, and
+    /// the frames `unseen` filled over missing markers.
+    fn two_visits_one_half_seen(unseen: std::ops::Range<usize>, inwards: f64) -> Option<f64> {
+        let (pose, speed) = track(
+            |i| 0.3 + 0.02 * (i - 30.25).abs().min((i - 50.25).abs()),
+            100,
+        );
+        let mut filled = vec![0u64; 100];
+        for f in &mut filled[unseen] {
+            *f = 1;
+        }
+        pass_through(
+            &Profile {
+                series: Series::new(&pose, 1),
+                filled: &filled,
+            },
+            &Profile {
+                series: Series::new(&speed, 1),
+                filled: &[],
+            },
+            1,
+            &[0.3],
+            rule(),
+            Around {
+                guess: 40.0,
+                reach: 30,
+                inwards,
+            },
+        )
+    }
+
+    #[test]
+    fn a_visit_to_the_pose_nearer_the_inside_is_the_boundary_though_half_unseen() {
+        // The later visit's inside is not seen, so it is no pass by itself; but she
+        // left the pose for the last time there, not at the earlier pass (the end of
+        // the furi before).
+        let start = two_visits_one_half_seen(53..61, 1.0).expect("a start");
+        assert!((start - 50.25).abs() < 1.0, "{start}");
+        // And an end where she first arrives, though the inside before it is unseen.
+        let end = two_visits_one_half_seen(20..28, -1.0).expect("an end");
+        assert!((end - 30.25).abs() < 1.0, "{end}");
     }
 
     #[test]
