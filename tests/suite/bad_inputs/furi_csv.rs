@@ -146,10 +146,27 @@ fn a_waist_marker_absent_for_the_whole_take() {
 }
 
 #[test]
-fn a_waist_marker_absent_for_a_long_stretch_is_a_warning() {
+fn a_waist_marker_absent_for_a_long_stretch_is_put_back_from_the_other_two() {
     let dir = TempDir::new().unwrap();
     let mut table = Table::sample();
     table.hide("19", 300..700);
+    let path = write(&dir, "take.csv", table.text());
+    let out = analyze(&path);
+    warns(
+        &out,
+        "waist marker waist_back (19) hidden at 5.000-11.667 s (400 frames, 400 filled): put back from the other two, its tilt about them interpolated",
+    );
+    // The body frame is kept there: every furi is found.
+    let table_out = String::from_utf8_lossy(&out.stdout);
+    assert!(table_out.contains("found 3 of 3 furi"), "{table_out}");
+}
+
+#[test]
+fn two_waist_markers_absent_for_a_long_stretch_is_a_warning() {
+    let dir = TempDir::new().unwrap();
+    let mut table = Table::sample();
+    table.hide("19", 300..700);
+    table.hide("20", 300..700);
     let path = write(&dir, "take.csv", table.text());
     let out = analyze(&path);
     warns(

@@ -6,6 +6,7 @@
 //! (origin the waist centroid, x left, y up, z the front). The two are different
 //! types so that one cannot be used for the other.
 
+use super::waist_fill::{FilledWaistMarker, fill_hidden_waist_marker};
 use crate::error::AnalysisError;
 use crate::read::marker_set::{Role, RoleTrajectories};
 use crate::units::{Frame, FrameSpan, Hz};
@@ -193,6 +194,9 @@ pub struct BodyMotion {
     /// The runs of those frames short enough (up to [`BRIDGED_GAP_S`]) that their
     /// posture is measured in a body frame interpolated across them.
     pub bridged: Vec<FrameSpan>,
+    /// The waist markers hidden while the other two were seen, put back from them
+    /// before the waist frames were taken.
+    pub waist_filled: Vec<FilledWaistMarker>,
     /// Which roles have any sample in the recording.
     present: [bool; Role::COUNT],
     /// The device positions of [`ANCHORED_ROLES`], every frame: all the anchored
@@ -206,7 +210,11 @@ pub const ANCHORED_ROLES: [Role; 3] = [Role::RHand, Role::LHand, Role::HeadTop];
 
 impl BodyMotion {
     /// Builds the body motion; `standing` is the span of the standing pose.
-    pub fn new(device: RoleTrajectories, standing: FrameSpan) -> Result<BodyMotion, AnalysisError> {
+    pub fn new(
+        mut device: RoleTrajectories,
+        standing: FrameSpan,
+    ) -> Result<BodyMotion, AnalysisError> {
+        let waist_filled = fill_hidden_waist_marker(&mut device);
         let correction = standing_correction(&device, standing)?;
         // Frames are independent: on every core.
         let mut transforms = Vec::new();
@@ -245,6 +253,7 @@ impl BodyMotion {
             posture,
             waist_gaps,
             bridged,
+            waist_filled,
             present,
             anchored_device,
         })
@@ -492,6 +501,14 @@ mod tests {
     /// A pelvis turning and travelling steadily after a still second, with a hand
     /// held still against it; the waist markers hidden in the frames `hidden`.
     fn turning_body(hidden: std::ops::Range<usize>) -> RoleTrajectories {
+        turning_body_hiding(
+            hidden,
+            &[Role::WaistBack, Role::WaistLeft, Role::WaistRight],
+        )
+    }
+
+    /// [`turning_body`] with only the waist markers `roles` hidden.
+    fn turning_body_hiding(hidden: std::ops::Range<usize>, roles: &[Role]) -> RoleTrajectories {
         let rate = 100.0;
         let points = (0..400)
             .map(|f| {
@@ -499,14 +516,17 @@ mod tests {
                 let turn = glam::Quat::from_rotation_y(0.6 * t);
                 let origin = Vec3::new(300.0 * t, 1000.0, 100.0 * t);
                 let at = |v: Vec3| origin + turn * v;
-                let mut roles = [Vec3::NAN; Role::COUNT];
-                if !hidden.contains(&f) {
-                    roles[Role::WaistBack.index()] = at(Vec3::new(0.0, 0.0, -80.0));
-                    roles[Role::WaistLeft.index()] = at(Vec3::new(120.0, 0.0, 20.0));
-                    roles[Role::WaistRight.index()] = at(Vec3::new(-120.0, 0.0, 20.0));
+                let mut points = [Vec3::NAN; Role::COUNT];
+                points[Role::WaistBack.index()] = at(Vec3::new(0.0, 0.0, -80.0));
+                points[Role::WaistLeft.index()] = at(Vec3::new(120.0, 0.0, 20.0));
+                points[Role::WaistRight.index()] = at(Vec3::new(-120.0, 0.0, 20.0));
+                if hidden.contains(&f) {
+                    for role in roles {
+                        points[role.index()] = Vec3::NAN;
+                    }
                 }
-                roles[Role::RHand.index()] = at(Vec3::new(-300.0, 200.0, 250.0));
-                roles
+                points[Role::RHand.index()] = at(Vec3::new(-300.0, 200.0, 250.0));
+                points
             })
             .collect();
         RoleTrajectories {
@@ -543,5 +563,24 @@ mod tests {
         let body = BodyMotion::new(turning_body(350..400), standing).unwrap();
         assert!(body.bridged.is_empty());
         assert!(!hand(&body, 380).is_finite());
+    }
+
+    #[test]
+    fn one_waist_marker_hidden_however_long_leaves_a_measured_body_frame() {
+        // Two seconds and a half, more than the bridge, the body turning 86 degrees.
+        let standing = FrameSpan::new(Frame(0), Frame(50));
+        let body =
+            BodyMotion::new(turning_body_hiding(120..370, &[Role::WaistRight]), standing).unwrap();
+        assert!(body.waist_gaps.is_empty() && body.bridged.is_empty());
+        assert_eq!(body.waist_filled.len(), 1);
+        let whole = BodyMotion::new(turning_body(0..0), standing).unwrap();
+        for f in 120..370 {
+            let (got, want) = (body.posture[f], whole.posture[f]);
+            for role in [Role::RHand, Role::WaistRight] {
+                let (g, w) = (got[role.index()].0, want[role.index()].0);
+                assert!((g - w).length() < 0.5, "{f} {role:?}: {g} against {w}");
+            }
+            assert!(body.transform(Frame(f)).is_some());
+        }
     }
 }

@@ -80,12 +80,7 @@ impl MarkerGaps {
 
     /// How the marker was filled: "rigid body", "spline", "rigid body + spline" or "none".
     pub fn method(&self) -> &'static str {
-        match (self.rigid > 0, self.spline > 0) {
-            (true, true) => "rigid body + spline",
-            (true, false) => "rigid body",
-            (false, true) => "spline",
-            (false, false) => "none",
-        }
+        method_of(self.rigid > 0, self.spline > 0)
     }
 
     /// The report's per-marker entry.
@@ -214,8 +209,49 @@ pub fn fill(recording: &mut Recording, max_gap: Frames, clusters: &[Vec<usize>])
         .collect()
 }
 
+/// Counts the frames `runs` of a marker's note as filled from its rigid cluster where
+/// the note had them still missing (a waist marker the body put back from the other
+/// two, [`crate::body::waist_fill`]): its angles there are then weighed as filled,
+/// not left out as missing.
+pub(crate) fn note_cluster_fill(note: &mut GapNote, runs: &[FrameSpan]) {
+    let spline = note.filled - note.rigid.iter().map(|[a, b]| b - a).sum::<usize>();
+    let mut unfilled = Vec::with_capacity(note.unfilled.len());
+    for &[u0, u1] in &note.unfilled {
+        let mut from = u0;
+        for run in runs {
+            let (a, b) = (run.start.0.max(from), run.end.0.min(u1));
+            if a >= b {
+                continue;
+            }
+            if from < a {
+                unfilled.push([from, a]);
+            }
+            note.rigid.push([a, b]);
+            note.filled += b - a;
+            note.unfilled_frames -= b - a;
+            from = b;
+        }
+        if from < u1 {
+            unfilled.push([from, u1]);
+        }
+    }
+    note.unfilled = unfilled;
+    note.rigid.sort_unstable();
+    note.method = method_of(!note.rigid.is_empty(), spline > 0).to_string();
+}
+
+/// How a marker was filled, by whether its cluster and the spline filled any of it.
+fn method_of(rigid: bool, spline: bool) -> &'static str {
+    match (rigid, spline) {
+        (true, true) => "rigid body + spline",
+        (true, false) => "rigid body",
+        (false, true) => "spline",
+        (false, false) => "none",
+    }
+}
+
 /// Ascending frames as maximal runs.
-fn frame_runs(frames: impl Iterator<Item = usize>) -> Vec<FrameSpan> {
+pub(crate) fn frame_runs(frames: impl Iterator<Item = usize>) -> Vec<FrameSpan> {
     let mut runs: Vec<FrameSpan> = Vec::new();
     for f in frames {
         match runs.last_mut() {
@@ -727,6 +763,28 @@ mod tests {
             &[vec![0, 1, 2, 7, 9], vec![0, 0, 1, 2]],
         );
         assert_eq!((report[0].rigid, report[0].spline), (0, 0));
+    }
+
+    #[test]
+    fn frames_put_back_from_the_cluster_move_from_unfilled_to_rigid_in_the_note() {
+        let mut note = GapNote {
+            marker: "19".into(),
+            filled: 10,
+            unfilled_frames: 30,
+            method: "spline".into(),
+            gaps: vec![[10, 20], [30, 60]],
+            unfilled: vec![[30, 60]],
+            rigid: vec![],
+        };
+        let span = |a, b| FrameSpan::new(Frame(a), Frame(b));
+        note_cluster_fill(&mut note, &[span(35, 45), span(50, 60)]);
+        assert_eq!(note.unfilled, vec![[30, 35], [45, 50]]);
+        assert_eq!(note.rigid, vec![[35, 45], [50, 60]]);
+        assert_eq!((note.filled, note.unfilled_frames), (30, 10));
+        assert_eq!(note.method, "rigid body + spline");
+        // Frames the note had filled already are not counted twice.
+        note_cluster_fill(&mut note, &[span(10, 20)]);
+        assert_eq!((note.filled, note.unfilled_frames), (30, 10));
     }
 
     #[test]

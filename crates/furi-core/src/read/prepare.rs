@@ -154,7 +154,7 @@ pub fn prepare_recording(
     }
     let recording = recording.to_y_up(up);
     let roles = resolved.extract(&recording);
-    let role_labels = Role::ALL
+    let role_labels: Vec<Vec<String>> = Role::ALL
         .iter()
         .map(|&role| {
             resolved
@@ -168,6 +168,8 @@ pub fn prepare_recording(
     let source = recording.meta.clone();
     drop(recording);
     let body = BodyMotion::new(roles, standing).map_err(fail)?;
+    let mut gaps = gaps;
+    note_waist_fill(&body, &role_labels, &mut gaps, &mut warnings);
     for (span, problem) in &body.waist_gaps {
         let bridged = body
             .bridged
@@ -205,6 +207,33 @@ pub fn prepare_recording(
         angles,
         warnings,
     })
+}
+
+/// The waist markers the body put back from the other two: counted as filled from
+/// their cluster in their gap notes (where one label plays the role), and told.
+fn note_waist_fill(
+    body: &BodyMotion,
+    role_labels: &[Vec<String>],
+    gaps: &mut [GapNote],
+    warnings: &mut Vec<String>,
+) {
+    for filled in &body.waist_filled {
+        if let [label] = role_labels[filled.role.index()].as_slice()
+            && let Some(note) = gaps.iter_mut().find(|g| &g.marker == label)
+        {
+            gaps::note_cluster_fill(note, &filled.filled);
+        }
+        warnings.push(format!(
+            "waist marker {} ({}) hidden at {:.3}-{:.3} s ({} frames, {} filled): put back \
+             from the other two, its tilt about them interpolated",
+            filled.role.key(),
+            role_labels[filled.role.index()].join("+"),
+            body.rate.time_of(filled.span.start).0,
+            body.rate.time_of(filled.span.end).0,
+            filled.span.len().0,
+            filled.frames(),
+        ));
+    }
 }
 
 /// The vertical axis: `--up` if given; y for furi's own CSV (the method's capture
