@@ -332,7 +332,7 @@ fn place_edge(
     let rule = PassRule {
         close: PASS_CLOSE_SHARE * of_edge.reach,
         rise: PASS_RISE_NOISE * student.standing_noise,
-        side: (PASS_SIDE_S * rate.0 * tempo).round().max(1.0) as usize,
+        side: (PASS_SIDE_S * rate.0 * tempo).max(1.0),
         balance: PASS_BALANCE,
         moving: PASS_MOVING_SHARE * of_edge.mean_speed / tempo,
         smooth: (PASS_SMOOTH_S * rate.0).round() as usize,

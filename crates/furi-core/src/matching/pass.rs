@@ -18,9 +18,11 @@ use super::boundary::Profile;
 pub struct PassRule {
     /// The distance at the pass is below this (feature units).
     pub close: f64,
-    /// It grows by at least this on both sides within `side` frames,
+    /// It grows by at least this on both sides within `side` frames (read between
+    /// frames: a take played slower reads it at the same moment of the movement, not
+    /// at a rounding's nearest frame, which moved the balance below by a tenth),
     pub rise: f64,
-    pub side: usize,
+    pub side: f64,
     /// and on its side outside the furi (before a start, after an end) by at least
     /// this share of its side inside: a student who steps towards the pose as she
     /// leaves a hold makes a minimum that hardly rises on the hold's side, one who
@@ -92,6 +94,17 @@ pub(crate) fn pass_through(
         let (a, b) = (i.saturating_sub(h), (i + h).min(n - 1));
         (a..=b).map(raw).sum::<f64>() / (b - a + 1) as f64
     };
+    // At a fractional frame, clamped to the take: linear between the frames either
+    // side (unseen if either is).
+    let distance_between = |x: f64| -> f64 {
+        let x = x.clamp(0.0, (n - 1) as f64);
+        let (j, t) = (x.floor() as usize, x.fract());
+        let a = distance(j);
+        if t == 0.0 {
+            return a;
+        }
+        a + (distance((j + 1).min(n - 1)) - a) * t
+    };
     let summed_speed = |i: usize| -> f64 {
         speed
             .series
@@ -110,8 +123,8 @@ pub(crate) fn pass_through(
         let d = distance(i);
         let is_minimum = d.is_finite() && d <= distance(i - 1) && d < distance(i + 1);
         let (before, after) = (
-            distance(i.saturating_sub(rule.side)),
-            distance((i + rule.side).min(n - 1)),
+            distance_between(i as f64 - rule.side),
+            distance_between(i as f64 + rule.side),
         );
         if !is_minimum || d >= rule.close || summed_speed(i) < rule.moving {
             continue;
@@ -148,7 +161,7 @@ pub(crate) fn pass_through(
         let mut j = from;
         loop {
             let next = j.checked_add_signed(step).filter(|&k| k < n)?;
-            if next.abs_diff(from) > 2 * rule.side {
+            if next.abs_diff(from) as f64 > 2.0 * rule.side {
                 return None;
             }
             let (a, b) = (distance(j), distance(next));
@@ -215,7 +228,7 @@ mod tests {
         PassRule {
             close: 0.2,
             rise: 0.05,
-            side: 5,
+            side: 5.0,
             balance: 0.2,
             moving: 0.5,
             smooth: 1,
@@ -310,6 +323,46 @@ mod tests {
         // And an end where she first arrives, though the inside before it is unseen.
         let end = two_visits_one_half_seen(20..28, -1.0).expect("an end");
         assert!((end - 30.25).abs() < 1.0, "{end}");
+    }
+
+    #[test]
+    fn the_sides_are_read_between_frames() {
+        // Arriving at 0.05 per frame from a plateau 0.138 away, leaving at 0.1 per
+        // frame: 4.5 frames out, the outer side has risen by 0.088 and the inner by
+        // 0.4, a pass by the balance (0.2); 5 frames out, where 4.5 rounds to, the
+        // inner has risen by 0.45 and it is none.
+        let (pose, speed) = track(
+            |i| {
+                0.3 + if i < 50.0 {
+                    (0.05 * (50.0 - i)).min(0.138)
+                } else {
+                    0.1 * (i - 50.0)
+                }
+            },
+            100,
+        );
+        let with_side = |side: f64| {
+            pass_through(
+                &Profile {
+                    series: Series::new(&pose, 1),
+                    filled: &[],
+                },
+                &Profile {
+                    series: Series::new(&speed, 1),
+                    filled: &[],
+                },
+                1,
+                &[0.3],
+                PassRule { side, ..rule() },
+                Around {
+                    guess: 50.0,
+                    reach: 10,
+                    inwards: 1.0,
+                },
+            )
+        };
+        assert!(with_side(4.5).is_some_and(|at| (at - 50.0).abs() < 1.0));
+        assert_eq!(with_side(5.0), None);
     }
 
     #[test]
