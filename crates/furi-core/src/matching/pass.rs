@@ -249,10 +249,26 @@ mod tests {
     }
 
     fn find_from(pose: &[f32], speed: &[f32], guess: f64, inwards: f64) -> Option<f64> {
+        let around = Around {
+            guess,
+            reach: 30,
+            inwards,
+        };
+        find_seen(pose, speed, &[], rule(), around)
+    }
+
+    /// The pass through 0.3 by `rule`, the pose's frames marked in `filled` unseen.
+    fn find_seen(
+        pose: &[f32],
+        speed: &[f32],
+        filled: &[u64],
+        rule: PassRule,
+        around: Around,
+    ) -> Option<f64> {
         pass_through(
             &Profile {
                 series: Series::new(pose, 1),
-                filled: &[],
+                filled,
             },
             &Profile {
                 series: Series::new(speed, 1),
@@ -260,12 +276,8 @@ mod tests {
             },
             1,
             &[0.3],
-            rule(),
-            Around {
-                guess,
-                reach: 30,
-                inwards,
-            },
+            rule,
+            around,
         )
     }
 
@@ -293,24 +305,12 @@ mod tests {
         for f in &mut filled[unseen] {
             *f = 1;
         }
-        pass_through(
-            &Profile {
-                series: Series::new(&pose, 1),
-                filled: &filled,
-            },
-            &Profile {
-                series: Series::new(&speed, 1),
-                filled: &[],
-            },
-            1,
-            &[0.3],
-            rule(),
-            Around {
-                guess: 40.0,
-                reach: 30,
-                inwards,
-            },
-        )
+        let around = Around {
+            guess: 40.0,
+            reach: 30,
+            inwards,
+        };
+        find_seen(&pose, &speed, &filled, rule(), around)
     }
 
     #[test]
@@ -341,26 +341,13 @@ mod tests {
             },
             100,
         );
-        let with_side = |side: f64| {
-            pass_through(
-                &Profile {
-                    series: Series::new(&pose, 1),
-                    filled: &[],
-                },
-                &Profile {
-                    series: Series::new(&speed, 1),
-                    filled: &[],
-                },
-                1,
-                &[0.3],
-                PassRule { side, ..rule() },
-                Around {
-                    guess: 50.0,
-                    reach: 10,
-                    inwards: 1.0,
-                },
-            )
+        let around = Around {
+            guess: 50.0,
+            reach: 10,
+            inwards: 1.0,
         };
+        let with_side =
+            |side: f64| find_seen(&pose, &speed, &[], PassRule { side, ..rule() }, around);
         assert!(with_side(4.5).is_some_and(|at| (at - 50.0).abs() < 1.0));
         assert_eq!(with_side(5.0), None);
     }
@@ -427,25 +414,12 @@ mod tests {
         for f in &mut filled[25..36] {
             *f = 1;
         }
-        let at = pass_through(
-            &Profile {
-                series: Series::new(&pose, 1),
-                filled: &filled,
-            },
-            &Profile {
-                series: Series::new(&speed, 1),
-                filled: &[],
-            },
-            1,
-            &[0.3],
-            rule(),
-            Around {
-                guess: 45.0,
-                reach: 30,
-                inwards: 1.0,
-            },
-        );
-        assert_eq!(at, None);
+        let around = Around {
+            guess: 45.0,
+            reach: 30,
+            inwards: 1.0,
+        };
+        assert_eq!(find_seen(&pose, &speed, &filled, rule(), around), None);
     }
 
     #[test]
