@@ -156,29 +156,66 @@ pub(crate) fn pass_through(
     // The pass is where the distance comes within half the rise of its least, in the
     // middle: a student who passes slowly lingers near the pose, and the frame nearest
     // to it is then any of several that noise decides between.
+    // The pass is the middle of where she lingers near the pose (a student who
+    // passes slowly stays near it, and the frame nearest to it is then any of several
+    // that noise decides between): the centroid of how far the distance dips below
+    // half the rise above its least, over the stretch around the pass that stays
+    // within the whole rise of it. A small bump in that stretch weighs little either
+    // way: a stretch cut where the distance first rose past half the rise moved the
+    // pass by half the stretch when the bump did.
     let level = d + rule.rise / 2.0;
-    let crossing = |from: usize, step: isize| -> Option<f64> {
-        let mut j = from;
+    let extent = d + rule.rise;
+    let last_near = |step: isize| -> Option<usize> {
+        let mut j = i;
         loop {
             let next = j.checked_add_signed(step).filter(|&k| k < n)?;
-            if next.abs_diff(from) as f64 > 2.0 * rule.side {
+            if next.abs_diff(i) as f64 > 2.0 * rule.side {
                 return None;
             }
-            let (a, b) = (distance(j), distance(next));
+            let b = distance(next);
             if !b.is_finite() {
                 return None;
             }
-            if b >= level {
-                let t = if b > a { (level - a) / (b - a) } else { 0.0 };
-                return Some(j as f64 + step as f64 * t.clamp(0.0, 1.0));
+            if b >= extent {
+                return Some(j);
             }
             j = next;
         }
     };
-    match (crossing(i, -1), crossing(i, 1)) {
-        (Some(left), Some(right)) => Some((left + right) / 2.0),
-        _ => Some(i as f64),
+    let (Some(first), Some(last)) = (last_near(-1), last_near(1)) else {
+        return Some(i as f64);
+    };
+    let (mut area, mut moment) = (0.0, 0.0);
+    for j in first.saturating_sub(1)..=last.min(n - 2) {
+        let (a, m) = dip_below(level, distance(j), distance(j + 1));
+        area += a;
+        moment += a * j as f64 + m;
     }
+    Some(if area > 0.0 { moment / area } else { i as f64 })
+}
+
+/// The area by which a line from `a` (at 0) to `b` (at 1) dips below `level`, and its
+/// first moment about 0.
+fn dip_below(level: f64, a: f64, b: f64) -> (f64, f64) {
+    if !(a.is_finite() && b.is_finite()) || (a >= level && b >= level) {
+        return (0.0, 0.0);
+    }
+    // Where the line meets the level, if it does (then a != b).
+    let meets = || ((level - a) / (b - a)).clamp(0.0, 1.0);
+    let (x0, x1) = if a < level && b < level {
+        (0.0, 1.0)
+    } else if a < level {
+        (0.0, meets())
+    } else {
+        (meets(), 1.0)
+    };
+    let depth = |x: f64| level - (a + (b - a) * x);
+    let (g0, g1) = (depth(x0), depth(x1));
+    let width = x1 - x0;
+    (
+        (g0 + g1) / 2.0 * width,
+        width * (g0 * (2.0 * x0 + x1) + g1 * (x0 + 2.0 * x1)) / 6.0,
+    )
 }
 
 /// The student's last visit to the pose before the furi (first after it), from the
@@ -350,6 +387,53 @@ mod tests {
             |side: f64| find_seen(&pose, &speed, &[], PassRule { side, ..rule() }, around);
         assert!(with_side(4.5).is_some_and(|at| (at - 50.0).abs() < 1.0));
         assert_eq!(with_side(5.0), None);
+    }
+
+    #[test]
+    fn a_small_bump_where_she_lingers_moves_the_pass_little() {
+        // Near the pose from frame 40 to 60 (nearest at 50), with a bump of 0.035 at
+        // 43-46, between half the rise (0.025) and the rise: the stretch cut at the
+        // bump would put the pass at 53.7, the middle of 46.5-61.
+        let (pose, speed) = track(
+            |i| {
+                let near = if i < 40.0 {
+                    0.01 + 0.02 * (40.0 - i)
+                } else if i > 60.0 {
+                    0.005 + 0.02 * (i - 60.0)
+                } else {
+                    0.0005 * (i - 50.0).abs()
+                        + if (43.0..=46.0).contains(&i) {
+                            0.035
+                        } else {
+                            0.0
+                        }
+                };
+                0.3 + near
+            },
+            100,
+        );
+        let around = Around {
+            guess: 50.0,
+            reach: 10,
+            inwards: 1.0,
+        };
+        let lingering = PassRule {
+            side: 15.0,
+            moving: 0.0,
+            ..rule()
+        };
+        let at = find_seen(&pose, &speed, &[], lingering, around).unwrap();
+        assert!((at - 50.0).abs() < 2.0, "{at}");
+    }
+
+    #[test]
+    fn the_dip_below_a_level_is_its_area_and_moment() {
+        // From 0 to 2 under a level of 1: a triangle over 0..0.5, 1 deep at 0.
+        let (area, moment) = dip_below(1.0, 0.0, 2.0);
+        assert!((area - 0.25).abs() < 1e-12 && (moment / area - 1.0 / 6.0).abs() < 1e-12);
+        assert_eq!(dip_below(1.0, 1.0, 3.0), (0.0, 0.0));
+        let (area, moment) = dip_below(1.0, 0.5, 0.5);
+        assert!((area - 0.5).abs() < 1e-12 && (moment / area - 0.5).abs() < 1e-12);
     }
 
     #[test]
