@@ -152,10 +152,13 @@ pub(crate) fn pass_through(
         }
     }
     let i = last_visit(best?, (lo, hi), inwards, rule, &distance, &summed_speed);
+    Some(moment_of_pass(i, n, rule, &distance))
+}
+
+/// The moment of the pass at frame `i` (a minimum of `distance`, one of `n`
+/// frames), between frames.
+fn moment_of_pass(i: usize, n: usize, rule: PassRule, distance: &impl Fn(usize) -> f64) -> f64 {
     let d = distance(i);
-    // The pass is where the distance comes within half the rise of its least, in the
-    // middle: a student who passes slowly lingers near the pose, and the frame nearest
-    // to it is then any of several that noise decides between.
     // The pass is the middle of where she lingers near the pose (a student who
     // passes slowly stays near it, and the frame nearest to it is then any of several
     // that noise decides between): the centroid of how far the distance dips below
@@ -183,7 +186,7 @@ pub(crate) fn pass_through(
         }
     };
     let (Some(first), Some(last)) = (last_near(-1), last_near(1)) else {
-        return Some(i as f64);
+        return i as f64;
     };
     let (mut area, mut moment) = (0.0, 0.0);
     for j in first.saturating_sub(1)..=last.min(n - 2) {
@@ -191,7 +194,7 @@ pub(crate) fn pass_through(
         area += a;
         moment += a * j as f64 + m;
     }
-    Some(if area > 0.0 { moment / area } else { i as f64 })
+    if area > 0.0 { moment / area } else { i as f64 }
 }
 
 /// The area by which a line from `a` (at 0) to `b` (at 1) dips below `level`, and its
