@@ -147,7 +147,7 @@ pub fn prepare_recording(
     let markers = recording.marker_count();
     let max_gap = recording.rate().frames_in(options.max_gap);
     let clusters = presets::rigid_clusters(recording.labels());
-    let gaps = gaps::fill(&mut recording, max_gap, &clusters);
+    let mut gaps = gaps::fill(&mut recording, max_gap, &clusters);
     if let Some(hz) = options.lowpass_hz {
         let note = filter::lowpass(&mut recording, Hz(hz)).map_err(fail)?;
         warnings.push(format!("filtered: {note}"));
@@ -168,7 +168,6 @@ pub fn prepare_recording(
     let source = recording.meta.clone();
     drop(recording);
     let body = BodyMotion::new(roles, standing).map_err(fail)?;
-    let mut gaps = gaps;
     note_waist_fill(&body, &role_labels, &mut gaps, &mut warnings);
     for (span, problem) in &body.waist_gaps {
         let bridged = body
