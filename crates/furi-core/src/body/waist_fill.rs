@@ -86,6 +86,11 @@ impl LineFrame {
 /// either side where all three were; returns what was filled. Only originally seen
 /// samples are used, so the order of the markers does not matter.
 pub(crate) fn fill_hidden_waist_marker(device: &mut RoleTrajectories) -> Vec<FilledWaistMarker> {
+    let hidden = |roles: &[Vec3; Role::COUNT]| WAIST.iter().any(|w| !roles[w.index()].is_finite());
+    if !device.points.iter().any(hidden) {
+        // Nothing to fill: no copy of the waist's samples either.
+        return Vec::new();
+    }
     let seen: Vec<[Vec3; 3]> = device
         .points
         .iter()
