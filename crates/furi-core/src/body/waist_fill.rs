@@ -14,7 +14,7 @@
 //! in the file-level gap filling, because it needs the method's roles in device
 //! coordinates (y up).
 
-use crate::read::gaps::frame_runs;
+use crate::read::gaps::{Triad, frame_runs};
 use crate::read::marker_set::{Role, RoleTrajectories};
 use crate::units::FrameSpan;
 use glam::Vec3;
@@ -45,41 +45,16 @@ impl FilledWaistMarker {
     }
 }
 
-/// A frame fixed by two points and the vertical: its origin the first point, its x
-/// axis towards the second, its y the vertical's part across that line.
-struct LineFrame {
-    origin: Vec3,
-    axes: [Vec3; 3],
-}
-
-impl LineFrame {
-    fn through(a: Vec3, b: Vec3) -> Option<LineFrame> {
-        if !(a.is_finite() && b.is_finite()) {
-            return None;
-        }
-        let x = (b - a).try_normalize()?;
-        if x.y.abs() > MAX_LINE_VERTICAL_COS {
-            return None;
-        }
-        let y = (Vec3::Y - x * x.y).try_normalize()?;
-        Some(LineFrame {
-            origin: a,
-            axes: [x, y, x.cross(y)],
-        })
+/// The frame of the line through two seen markers and the vertical (the rigid
+/// cluster's frame on them and a point above the first): x along the line, y the
+/// vertical's part across it. None for a line closer to the vertical than
+/// [`MAX_LINE_VERTICAL_COS`].
+fn line_frame(a: Vec3, b: Vec3) -> Option<Triad> {
+    let along = (b - a).try_normalize()?;
+    if along.y.abs() > MAX_LINE_VERTICAL_COS {
+        return None;
     }
-
-    fn to_local(&self, p: Vec3) -> Vec3 {
-        let d = p - self.origin;
-        Vec3::new(
-            d.dot(self.axes[0]),
-            d.dot(self.axes[1]),
-            d.dot(self.axes[2]),
-        )
-    }
-
-    fn to_device(&self, local: Vec3) -> Vec3 {
-        self.origin + self.axes[0] * local.x + self.axes[1] * local.y + self.axes[2] * local.z
-    }
+    Triad::new(a, b, a + Vec3::Y)
 }
 
 /// Puts back every waist marker hidden while the other two are seen, between frames
@@ -125,20 +100,20 @@ fn fill_gap(seen: &[[Vec3; 3]], k: usize, span: FrameSpan, mut put: impl FnMut(u
         return;
     }
     let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-    let line = |f: usize| LineFrame::through(seen[f][a], seen[f][b]);
+    let line = |f: usize| line_frame(seen[f][a], seen[f][b]);
     let (before, after) = (start - 1, end);
     let (Some(first), Some(last)) = (line(before), line(after)) else {
         return;
     };
     let (from, to) = (
-        first.to_local(seen[before][k]),
-        last.to_local(seen[after][k]),
+        first.to_local(seen[before][k].as_dvec3()),
+        last.to_local(seen[after][k].as_dvec3()),
     );
-    let steps = (after - before) as f32;
+    let steps = (after - before) as f64;
     for f in start..end {
         if let Some(here) = line(f) {
-            let s = (f - before) as f32 / steps;
-            put(f, here.to_device(from.lerp(to, s)));
+            let s = (f - before) as f64 / steps;
+            put(f, here.to_global(from.lerp(to, s)).as_vec3());
         }
     }
 }

@@ -235,11 +235,11 @@ fn last_visit(
     distance: &impl Fn(usize) -> f64,
     summed_speed: &impl Fn(usize) -> f64,
 ) -> usize {
-    let inner: Box<dyn Iterator<Item = usize>> = if inwards > 0.0 {
-        Box::new(i + 1..=hi)
-    } else {
-        Box::new((lo..i).rev())
-    };
+    let step = if inwards > 0.0 { 1 } else { -1 };
+    let inner = (1..).map_while(|k| {
+        i.checked_add_signed(k * step)
+            .filter(|j| (lo..=hi).contains(j))
+    });
     let (mut last, mut highest) = (i, distance(i));
     for j in inner {
         let d = distance(j);

@@ -276,15 +276,16 @@ fn unique_in_range(cluster: &[usize], markers: usize) -> Vec<usize> {
 
 // ---- rigid body ---------------------------------------------------------------------
 
-/// A right-handed orthonormal frame on three markers: origin at the first.
+/// A right-handed orthonormal frame on three markers: origin at the first, x towards
+/// the second, y towards the third across it.
 #[derive(Clone, Copy)]
-struct Triad {
+pub(crate) struct Triad {
     origin: DVec3,
     axes: [DVec3; 3],
 }
 
 impl Triad {
-    fn new(a: Vec3, b: Vec3, c: Vec3) -> Option<Triad> {
+    pub(crate) fn new(a: Vec3, b: Vec3, c: Vec3) -> Option<Triad> {
         let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
         let (ab, ac) = (b - a, c - a);
         let normal = ab.cross(ac);
@@ -300,7 +301,7 @@ impl Triad {
         })
     }
 
-    fn to_local(self, p: DVec3) -> DVec3 {
+    pub(crate) fn to_local(self, p: DVec3) -> DVec3 {
         let d = p - self.origin;
         DVec3::new(
             d.dot(self.axes[0]),
@@ -309,7 +310,7 @@ impl Triad {
         )
     }
 
-    fn to_global(self, local: DVec3) -> DVec3 {
+    pub(crate) fn to_global(self, local: DVec3) -> DVec3 {
         self.origin + self.axes[0] * local.x + self.axes[1] * local.y + self.axes[2] * local.z
     }
 }
