@@ -129,7 +129,8 @@ pub struct FuriResult {
     /// How each boundary was placed: "pass" (where the student passes through the
     /// furi's first or last pose), "movement" (by the teacher's movement profile),
     /// "pose" (by the teacher's pose trajectory, where the movement profile fitted
-    /// as well elsewhere),
+    /// as well elsewhere; at least half way from the profile's place to the pose's,
+    /// "movement" where less),
     /// "filled" (the student was not seen there: by the movement profile over the
     /// samples filled over the gap), "first pass" (nothing fitted: where the first
     /// pass put it), "neighbour" (it crossed the neighbouring furi's boundary, which

@@ -1,8 +1,8 @@
 //! Both boundaries of one found furi, at the full rate: by the pass through the
 //! boundary pose where the student flows through it ([`super::pass`]), else by the
 //! movement profile ([`super::boundary`]) or, where it cannot tell two places apart,
-//! by the pose trajectory ([`super::trajectory`]), else where the first pass put
-//! them.
+//! towards the pose trajectory's place ([`super::trajectory`]) by how little it can,
+//! else where the first pass put them.
 
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{Around, PassRule, pass_through};
@@ -384,9 +384,10 @@ struct Undecided<'a> {
     posture_known: bool,
 }
 
-/// The movement profile's place, unless a rival place fits almost as well: then the
-/// pose trajectory's ([`trajectory`]), within the same window around the first pass,
-/// if the profile fits there about as well as at its best (the pose decides only
+/// The movement profile's place, unless a rival place fits almost as well: then
+/// towards the pose trajectory's ([`trajectory`]), within the same window around the
+/// first pass, by how little the profile tells its places apart and how nearly as
+/// well it fits at the pose's ([`trajectory::pose_share`]: the pose decides only
 /// between places the profile cannot tell apart).
 fn placed_by_pose_if_undecided(
     student: &Student<'_>,
@@ -398,7 +399,7 @@ fn placed_by_pose_if_undecided(
         frame: fit.frame,
         placing: Placing::Profile(fit),
     };
-    if fit.margin() >= trajectory::UNDECIDED_MARGIN {
+    if trajectory::pose_share(fit.margin(), 1.0) == 0.0 {
         return by_profile;
     }
     // Where the posture offset is known, the mean difference over the template is
@@ -423,19 +424,28 @@ fn placed_by_pose_if_undecided(
         },
     };
     let edge = undecided.edge;
-    let as_well = |frame: &f64| {
+    // How many times its best the profile costs at a place.
+    let worse_at = |frame: f64| {
         let offset = frame.round() as i64;
         boundary::best_tempo_among(&undecided.speeds, &undecided.template, edge, search, offset)
-            .is_some_and(|(_, _, cost)| {
-                f64::from(cost) <= (1.0 + trajectory::UNDECIDED_MARGIN) * f64::from(fit.cost)
+            .map_or(f64::INFINITY, |(_, _, cost)| {
+                f64::from(cost) / f64::from(fit.cost).max(f64::from(f32::MIN_POSITIVE))
             })
     };
-    match trajectory::place(&poses, edge, search).filter(as_well) {
-        Some(frame) => Placed {
-            frame,
-            placing: Placing::Pose { profile: fit },
+    let Some(by_pose) = trajectory::place(&poses, edge, search) else {
+        return by_profile;
+    };
+    let share = trajectory::pose_share(fit.margin(), worse_at(by_pose));
+    if share == 0.0 {
+        return by_profile;
+    }
+    Placed {
+        frame: fit.frame + share * (by_pose - fit.frame),
+        placing: if share >= 0.5 {
+            Placing::Pose { profile: fit }
+        } else {
+            Placing::Profile(fit)
         },
-        None => by_profile,
     }
 }
 

@@ -22,6 +22,27 @@ use super::boundary::{Edge, Profile, Search, sample, tempos_around};
 /// before, 7 with the pose deciding); never on the test split.
 pub const UNDECIDED_MARGIN: f64 = 1.0;
 
+/// The pose decides wholly below [`UNDECIDED_MARGIN`] less this, not at all above
+/// it plus this, and in between by a share that falls evenly with the margin; so
+/// too for how much worse the profile fits at the pose's place (up to `1 +
+/// UNDECIDED_MARGIN` times its best, either side by this). A margin or a fit that
+/// crosses the limit as the same take is played slower or faster then moves the
+/// boundary by a little, not by the whole way between the two places (a large dev
+/// synthetic take at 1.25x moved 0.22 s, now 0.09 s). The band spans the margins
+/// that did about as well (above); the fit's takes the same width, not tuned.
+pub const UNDECIDED_BAND: f64 = 0.5;
+
+/// How much the pose's place counts against the movement profile's, 0-1
+/// ([`UNDECIDED_BAND`]): by the profile's `margin` there and by `worse`, how many
+/// times the profile's best cost it costs at the pose's place.
+pub fn pose_share(margin: f64, worse: f64) -> f64 {
+    let falling = |x: f64, limit: f64| {
+        ((limit + UNDECIDED_BAND - x) / (2.0 * UNDECIDED_BAND)).clamp(0.0, 1.0)
+    };
+    let share = falling(margin, UNDECIDED_MARGIN) * falling(worse, 1.0 + UNDECIDED_MARGIN);
+    if share.is_nan() { 0.0 } else { share }
+}
+
 /// The two pose trajectories.
 #[derive(Clone, Copy, Debug)]
 pub struct Poses<'a> {
@@ -173,6 +194,29 @@ mod tests {
             window,
             rival_frames: 10.0,
             rate: Hz(100.0),
+        }
+    }
+
+    #[test]
+    fn the_pose_counts_less_as_the_profile_decides_more() {
+        // Wholly inside the band's low side, half at the limits, none beyond.
+        assert_eq!(pose_share(0.0, 1.0), 1.0);
+        assert_eq!(pose_share(UNDECIDED_MARGIN, 1.0), 0.5);
+        assert_eq!(pose_share(UNDECIDED_MARGIN + UNDECIDED_BAND, 1.0), 0.0);
+        assert_eq!(pose_share(0.0, 1.0 + UNDECIDED_MARGIN), 0.5);
+        assert_eq!(
+            pose_share(0.0, 1.0 + UNDECIDED_MARGIN + UNDECIDED_BAND),
+            0.0
+        );
+        assert_eq!(pose_share(f64::NAN, 1.0), 0.0);
+        // No step anywhere: a hundredth of a margin moves the share by a hundredth
+        // of the band's slope at most.
+        for i in 0..300 {
+            let m = f64::from(i) / 100.0;
+            for worse in [1.0, 1.8, 2.2] {
+                let step = (pose_share(m + 0.01, worse) - pose_share(m, worse)).abs();
+                assert!(step <= 0.01 / (2.0 * UNDECIDED_BAND) + 1e-12, "{m} {worse}");
+            }
         }
     }
 
