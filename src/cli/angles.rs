@@ -32,6 +32,8 @@ fn write_angles(
     prepared: &furi::analysis::PreparedRecording,
 ) -> std::io::Result<()> {
     let angles = &prepared.angles;
+    // Every frame is written: measured on every core first, not block by block.
+    angles.measure_all();
     let rate = prepared.body.rate;
     if args.csv {
         let mut line = String::from("time");

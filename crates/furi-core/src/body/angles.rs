@@ -13,6 +13,7 @@ use crate::body::body_frame::BodyPos;
 use crate::read::marker_set::Role;
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::{Arc, OnceLock};
 
 /// How an angle's values behave, which decides how two of them are compared.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -339,8 +340,10 @@ impl AngleDef {
     }
 }
 
-/// Frames measured by one parallel task: enough to outweigh handing the task over.
-const FRAMES_PER_TASK: usize = 1024;
+/// Frames measured at once: a block is measured the first time one of its frames is
+/// asked for, or (measuring all of them) by one parallel task, enough frames to
+/// outweigh handing the task over.
+const FRAMES_PER_BLOCK: usize = 256;
 
 /// Every angle of one frame into `row`, NaN where it cannot be measured.
 fn measure_frame(defs: &[AngleDef], frame: &[BodyPos; Role::COUNT], row: &mut [f32]) {
@@ -370,45 +373,77 @@ fn measure_frame(defs: &[AngleDef], frame: &[BodyPos; Role::COUNT], row: &mut [f
     }
 }
 
-/// Every angle at every frame: `values[frame * defs.len() + angle]`, NaN where it
-/// cannot be measured (a marker missing).
+/// Every angle at every frame, NaN where it cannot be measured (a marker missing),
+/// measured a block of frames at a time when first asked for: a session's analysis
+/// reads the angles only inside the furi it finds, and measuring the rest took a
+/// tenth of its time. The same values, to the bit, as measuring every frame at once.
 #[derive(Clone, Debug)]
 pub struct AngleSeries {
     pub defs: Vec<AngleDef>,
-    values: Vec<f32>,
+    posture: Arc<Vec<[BodyPos; Role::COUNT]>>,
+    /// `FRAMES_PER_BLOCK` frames each (the last fewer), `frame * defs.len() + angle`
+    /// within.
+    blocks: Vec<OnceLock<Box<[f32]>>>,
 }
 
 impl AngleSeries {
+    /// Every frame's angles, measured now on every core.
     pub fn compute(posture: &[[BodyPos; Role::COUNT]]) -> AngleSeries {
-        let defs = all();
-        let width = defs.len();
-        let mut values = vec![f32::NAN; posture.len() * width];
-        // Frames are independent: blocks of them on every core.
-        values
-            .par_chunks_mut(width * FRAMES_PER_TASK)
-            .zip(posture.par_chunks(FRAMES_PER_TASK))
-            .for_each(|(rows, frames)| {
-                for (row, frame) in rows.chunks_exact_mut(width).zip(frames) {
-                    measure_frame(&defs, frame, row);
-                }
-            });
-        AngleSeries { defs, values }
+        let series = AngleSeries::when_asked(Arc::new(posture.to_vec()));
+        series.measure_all();
+        series
+    }
+
+    /// Measures every block not yet measured, on every core: for a reader of every
+    /// frame.
+    pub fn measure_all(&self) {
+        self.blocks.par_iter().enumerate().for_each(|(b, block)| {
+            block.get_or_init(|| self.measure_block(b));
+        });
+    }
+
+    /// The angles of `posture`, each block measured when first asked for.
+    pub fn when_asked(posture: Arc<Vec<[BodyPos; Role::COUNT]>>) -> AngleSeries {
+        let blocks = (0..posture.len().div_ceil(FRAMES_PER_BLOCK))
+            .map(|_| OnceLock::new())
+            .collect();
+        AngleSeries {
+            defs: all(),
+            posture,
+            blocks,
+        }
+    }
+
+    fn measure_block(&self, b: usize) -> Box<[f32]> {
+        let width = self.defs.len();
+        let frames = &self.posture
+            [b * FRAMES_PER_BLOCK..((b + 1) * FRAMES_PER_BLOCK).min(self.posture.len())];
+        let mut values = vec![f32::NAN; frames.len() * width];
+        for (row, frame) in values.chunks_exact_mut(width.max(1)).zip(frames) {
+            measure_frame(&self.defs, frame, row);
+        }
+        values.into_boxed_slice()
     }
 
     pub fn frame_count(&self) -> usize {
-        self.values.len() / self.defs.len().max(1)
+        self.posture.len()
     }
 
     /// One angle at one frame, None where it cannot be measured.
     pub fn get(&self, frame: usize, angle: usize) -> Option<f32> {
-        let v = *self.values.get(frame * self.defs.len() + angle)?;
+        if frame >= self.frame_count() {
+            return None;
+        }
+        let v = *self.frame(frame).get(angle)?;
         v.is_finite().then_some(v)
     }
 
     /// All angles of one frame (NaN where missing).
     pub fn frame(&self, frame: usize) -> &[f32] {
+        let (b, within) = (frame / FRAMES_PER_BLOCK, frame % FRAMES_PER_BLOCK);
+        let block = self.blocks[b].get_or_init(|| self.measure_block(b));
         let n = self.defs.len();
-        &self.values[frame * n..(frame + 1) * n]
+        &block[within * n..(within + 1) * n]
     }
 
     /// Whether an angle has any value at all (the fan angles need a fan marker).
@@ -578,5 +613,35 @@ pub(crate) mod tests {
                 assert!(names.contains(m), "{m}");
             }
         }
+    }
+
+    #[test]
+    fn angles_measured_when_asked_are_the_ones_measured_at_once() {
+        // Blocks and a short last one, the hand-built posture turned a little more
+        // at each frame, every tenth frame missing its right hand.
+        let frames = 2 * FRAMES_PER_BLOCK + 17;
+        let posture: Vec<[BodyPos; Role::COUNT]> = (0..frames)
+            .map(|f| {
+                let turn = glam::Quat::from_rotation_y(f as f32 * 0.01);
+                let mut p = hand_built().map(|r| BodyPos(turn * r.0));
+                if f % 10 == 0 {
+                    p[Role::RHand.index()] = BodyPos::MISSING;
+                }
+                p
+            })
+            .collect();
+        let at_once = AngleSeries::compute(&posture);
+        let when_asked = AngleSeries::when_asked(Arc::new(posture));
+        assert_eq!(when_asked.frame_count(), frames);
+        // Asked for from the last frame back, across the blocks' edges.
+        for f in (0..frames).rev() {
+            let (a, b) = (at_once.frame(f), when_asked.frame(f));
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(b) {
+                assert!(x.to_bits() == y.to_bits(), "frame {f}: {x} {y}");
+            }
+        }
+        assert_eq!(when_asked.get(frames, 0), None);
+        assert_eq!(when_asked.get(0, at_once.defs.len()), None);
     }
 }

@@ -12,6 +12,7 @@ use crate::read::marker_set::{Role, RoleTrajectories};
 use crate::units::{Frame, FrameSpan, Hz};
 use glam::{Affine3A, Mat3, Mat3A, Vec3, Vec3A};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// A position in device coordinates (y up), millimetres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -188,7 +189,8 @@ pub struct BodyMotion {
     /// Per frame, None where the waist triangle is missing or degenerate.
     transforms: Vec<Option<StoredTransform>>,
     /// Each role in the body frame of the same frame (posture coordinates).
-    pub posture: Vec<[BodyPos; Role::COUNT]>,
+    /// Shared with the angles, which are measured from it when asked for.
+    pub posture: Arc<Vec<[BodyPos; Role::COUNT]>>,
     /// Frames without a usable waist frame, as spans, with the reason.
     pub waist_gaps: Vec<(FrameSpan, WaistProblem)>,
     /// The runs of those frames short enough (up to [`BRIDGED_GAP_S`]) that their
@@ -250,7 +252,7 @@ impl BodyMotion {
             rate: device.rate,
             correction,
             transforms,
-            posture,
+            posture: Arc::new(posture),
             waist_gaps,
             bridged,
             waist_filled,

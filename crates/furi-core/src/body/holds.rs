@@ -87,7 +87,7 @@ pub fn activity(
 /// Every role's position in the room (device coordinates), NaN where unknown.
 fn device_positions(body: &BodyMotion, range: std::ops::Range<usize>) -> Vec<[Vec3; Role::COUNT]> {
     body.transforms()
-        .zip(&body.posture)
+        .zip(body.posture.iter())
         .skip(range.start)
         .take(range.len())
         .map(|(t, posture)| match t {

@@ -13,6 +13,7 @@ use crate::recording::{Format, Recording, UpAxis};
 use crate::report::GapNote;
 use crate::units::{Frame, FrameSpan, Hz, Seconds};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Which matching criterion extracts the furi.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -190,7 +191,7 @@ pub fn prepare_recording(
             }
         ));
     }
-    let angles = AngleSeries::compute(&body.posture);
+    let angles = AngleSeries::when_asked(Arc::clone(&body.posture));
     Ok(PreparedRecording {
         file: FileFacts::of(path),
         path: path.to_path_buf(),
