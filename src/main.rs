@@ -6,8 +6,8 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    cli::memory::give_freed_buffers_back();
     let args = cli::Cli::parse();
+    cli::memory::allocate_for(args.runs_for());
     match cli::run(args) {
         Ok(code) => code,
         Err(err) => {

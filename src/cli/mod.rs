@@ -296,6 +296,16 @@ pub(crate) fn unless_reader_left(written: std::io::Result<()>) -> std::io::Resul
     }
 }
 
+impl Cli {
+    /// The watcher (also the default) runs for hours; every other command once.
+    pub(crate) fn runs_for(&self) -> memory::Run {
+        match self.command {
+            None | Some(Command::Watch(_)) => memory::Run::LongLived,
+            Some(_) => memory::Run::Once,
+        }
+    }
+}
+
 pub(crate) fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         None => watch::run(&watch::WatchArgs::on(bundled_samples())),
