@@ -375,8 +375,9 @@ fn measure_frame(defs: &[AngleDef], frame: &[BodyPos; Role::COUNT], row: &mut [f
 
 /// Every angle at every frame, NaN where it cannot be measured (a marker missing),
 /// measured a block of frames at a time when first asked for: a session's analysis
-/// reads the angles only inside the furi it finds, and measuring the rest took a
-/// tenth of its time. The same values, to the bit, as measuring every frame at once.
+/// reads the angles only inside the furi it finds (measuring every frame was a
+/// tenth of its CPU time, and held them all at once). The same values, to the bit,
+/// as measuring every frame at once.
 #[derive(Clone, Debug)]
 pub struct AngleSeries {
     pub defs: Vec<AngleDef>,

@@ -209,8 +209,8 @@ mod tests {
             0.0
         );
         assert_eq!(pose_share(f64::NAN, 1.0), 0.0);
-        // No step anywhere: a hundredth of a margin moves the share by a hundredth
-        // of the band's slope at most.
+        // No step anywhere: a hundredth more of margin moves the share by no more
+        // than a hundredth over the band's width.
         for i in 0..300 {
             let m = f64::from(i) / 100.0;
             for worse in [1.0, 1.8, 2.2] {
