@@ -36,6 +36,14 @@ const PASS_RISE_NOISE: f64 = 1.0;
 /// of the side inside,
 const PASS_SIDE_S: f64 = 0.15;
 const PASS_BALANCE: f64 = 0.2;
+/// An outside that rises this many times the standing noise is a pass, balanced or
+/// not. Chosen on the dev splits among 1, 1.5, 2, 2.5 and 3 (and never, as before):
+/// at 1.5, of the 60-story split's boundaries 14 came nearer the truth by more than
+/// 0.02 s and 3 went further (more than 0.05 s off: 63 -> 54), and of its 422 takes
+/// 45 went beyond the metamorphic limit at 0.8x or 1.25x, against 51 (the large dev
+/// split 22 of 160 against 27); 2 did about as well (12 / 3, 46 and 24), 1 (no
+/// balance at all) worse (16 / 5, a synthetic maximum 0.162 -> 0.175 s, 25 of 160).
+const PASS_CLEAR_NOISE: f64 = 1.5;
 /// and the student moving at least this share of the teacher's mean speed there.
 const PASS_MOVING_SHARE: f64 = 0.2;
 /// A dancer stands still at the start of her recording if she moves there at less
@@ -334,6 +342,7 @@ fn place_edge(
         rise: PASS_RISE_NOISE * student.standing_noise,
         side: (PASS_SIDE_S * rate.0 * tempo).max(1.0),
         balance: PASS_BALANCE,
+        clear: PASS_CLEAR_NOISE * student.standing_noise,
         moving: PASS_MOVING_SHARE * of_edge.mean_speed / tempo,
         smooth: (PASS_SMOOTH_S * rate.0).round() as usize,
     };

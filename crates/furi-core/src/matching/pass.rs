@@ -32,6 +32,13 @@ pub struct PassRule {
     /// (The rise alone is measured against the standing noise, which a take
     /// resampled in time has a little less of.)
     pub balance: f64,
+    /// An outside that rises by at least this (feature units) is a pass whatever
+    /// the inside: a student who flows through the pose slowly and on into the furi
+    /// fast rises well clear of the noise outside and far more inside, and the
+    /// balance alone flipped such a pass with the tempo (one take played at 1.25x
+    /// fell from 0.21 of its inside to 0.17, and its start moved 0.06 s to where the
+    /// movement profile put it).
+    pub clear: f64,
     /// The student's summed part speed there (rad/s) is at least this.
     pub moving: f64,
     /// The distance is averaged over this many frames either side.
@@ -139,7 +146,7 @@ pub(crate) fn pass_through(
         if !before.is_finite()
             || !after.is_finite()
             || outer.min(inner) < rule.rise
-            || outer < rule.balance * inner
+            || (outer < rule.balance * inner && outer < rule.clear)
         {
             continue;
         }
@@ -270,6 +277,8 @@ mod tests {
             rise: 0.05,
             side: 5.0,
             balance: 0.2,
+            // The balance alone: its own test below.
+            clear: f64::INFINITY,
             moving: 0.5,
             smooth: 1,
         }
@@ -492,6 +501,33 @@ mod tests {
         // so the slow side's farther crossing draws it about a frame early.
         assert!((end - 40.0).abs() < 1.5, "{end}");
         assert_eq!(find_from(&pose, &speed, 45.0, 1.0), None);
+    }
+
+    #[test]
+    fn an_outside_clear_of_the_noise_is_a_pass_at_a_start_though_unbalanced() {
+        // The slow arrival of the test above, read at a start: the smoothed distance
+        // is least at frame 39, its outside rises by 0.075 in 5 frames, less than
+        // the balance of its inside (0.2 of 0.385), but more than a `clear` of 0.06.
+        let (pose, speed) = track(
+            |i| {
+                if i < 40.0 {
+                    0.3 + 0.015 * (40.0 - i)
+                } else {
+                    0.3 + 0.1 * (i - 40.0)
+                }
+            },
+            100,
+        );
+        let around = Around {
+            guess: 45.0,
+            reach: 30,
+            inwards: 1.0,
+        };
+        let with_clear =
+            |clear: f64| find_seen(&pose, &speed, &[], PassRule { clear, ..rule() }, around);
+        let start = with_clear(0.06).expect("a pass at the start");
+        assert!((start - 40.0).abs() < 1.5, "{start}");
+        assert_eq!(with_clear(0.09), None);
     }
 
     #[test]
