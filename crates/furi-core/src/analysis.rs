@@ -256,7 +256,12 @@ fn session_features(
     let standing_frames = session.body.rate.frames_in(options.standing).0;
     let speeds = features::speeds(&full, &set);
     let standing = features::mean_of_first(&full, standing_frames);
-    let standing_noise = features::pose_noise(&full, &set, standing_frames);
+    let standing_noise = features::pose_noise(
+        &full,
+        &set,
+        standing_frames,
+        edges::pass_smoothing(session.body.rate),
+    );
     let standing_stillness = features::mean_summed_speed(&speeds, set.parts(), standing_frames)
         / features::mean_summed_speed(&speeds, set.parts(), speeds.frames());
     SessionFeatures {

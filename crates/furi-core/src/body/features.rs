@@ -411,35 +411,50 @@ pub(crate) fn mean_of_first(features: &Features, frames: usize) -> Vec<f32> {
     mean
 }
 
-/// How much the pose dimensions of the first `frames` rows jitter: the root mean
-/// square deviation of each from its mean over [`NOISE_HALF_WINDOW_S`] either side
-/// (scaled by N / (N - 1) for the mean's own share of it), the marker noise of a
-/// still pose without its slow sway. Not the step from one frame to the next: a take
-/// played slower by interpolating its frames has its steps shrunk far more than its
-/// deviations (two frames between the same two originals barely differ), and a rule
-/// measured against the noise then judged the same take at two tempos differently.
-pub(crate) fn pose_noise(features: &Features, set: &FeatureSet, frames: usize) -> f64 {
+/// How much the pose dimensions of the first `frames` rows jitter, as seen through
+/// a mean over `smooth` frames either side (the scale a rule measured against the
+/// noise reads the pose at): the root mean square deviation of that mean from the
+/// mean over [`NOISE_HALF_WINDOW_S`] either side, scaled to the deviation of one
+/// frame of white noise (by 1 / (1/n - 1/N) for means over n and N frames, which is
+/// N / (N - 1) at `smooth` 0), the marker noise of a still pose without its slow
+/// sway. Not the step from one frame to the next: a take played slower by
+/// interpolating its frames has its steps shrunk far more than its deviations (two
+/// frames between the same two originals barely differ), and a rule measured
+/// against the noise then judged the same take at two tempos differently. Nor one
+/// frame's deviation alone where the rule reads a mean: the interpolation averages
+/// neighbouring samples, so one frame of the slower take jitters less (0.78 of the
+/// noise on a dev take at 1.25x) but a mean over a few frames hardly less (0.94),
+/// for they share their originals.
+pub(crate) fn pose_noise(
+    features: &Features,
+    set: &FeatureSet,
+    frames: usize,
+    smooth: usize,
+) -> f64 {
     let n = frames.min(features.frames());
-    let h = ((NOISE_HALF_WINDOW_S * features.rate.0).round() as usize).max(1);
-    if n < 2 * h + 1 {
+    let h = ((NOISE_HALF_WINDOW_S * features.rate.0).round() as usize)
+        .max(1)
+        .max(smooth + 1);
+    let reach = h + smooth;
+    if n < 2 * reach + 1 {
         return 0.0;
     }
     let dims = set.parts.len() * 3;
-    let width = (2 * h + 1) as f64;
-    let deviations: f64 = (h..n - h)
+    let (inner, outer) = ((2 * smooth + 1) as f64, (2 * h + 1) as f64);
+    let mean = |i: usize, half: usize, d: usize, width: f64| {
+        (i - half..=i + half)
+            .map(|j| f64::from(features.row(j)[d]))
+            .sum::<f64>()
+            / width
+    };
+    let deviations: f64 = (reach..n - reach)
         .map(|i| {
             (0..dims)
-                .map(|d| {
-                    let mean = (i - h..=i + h)
-                        .map(|j| f64::from(features.row(j)[d]))
-                        .sum::<f64>()
-                        / width;
-                    (f64::from(features.row(i)[d]) - mean).powi(2)
-                })
+                .map(|d| (mean(i, smooth, d, inner) - mean(i, h, d, outer)).powi(2))
                 .sum::<f64>()
         })
         .sum();
-    (deviations / (n - 2 * h) as f64 * width / (width - 1.0)).sqrt()
+    (deviations / (n - 2 * reach) as f64 / (1.0 / inner - 1.0 / outer)).sqrt()
 }
 
 /// [`pose_noise`] measures deviations from the mean over this much time either side.
@@ -646,15 +661,15 @@ mod tests {
                 (0..3).map(move |d| data[a * 3 + d] * (1.0 - w) + data[(a + 1) * 3 + d] * w)
             })
             .collect();
-        let of = |data: Vec<f32>| {
+        let of = |data: &[f32], smooth: usize| {
             let f = Features {
                 rate: Hz(120.0),
                 dims: 3,
-                data,
+                data: data.to_vec(),
                 filled: Vec::new(),
             };
             let n = f.frames();
-            pose_noise(&f, &set, n)
+            pose_noise(&f, &set, n, smooth)
         };
         let step = |data: &[f32]| {
             let rows: Vec<&[f32]> = data.chunks_exact(3).collect();
@@ -669,9 +684,21 @@ mod tests {
             (sum / (rows.len() - 1) as f64 / 2.0).sqrt()
         };
         let (steps_before, steps_after) = (step(&data), step(&slower));
-        let (before, after) = (of(data), of(slower));
-        // The interpolation averages neighbouring samples, so a little is lost; the
-        // step from frame to frame loses far more.
+        let (before, after) = (of(&data, 0), of(&slower, 0));
+        let (seen_before, seen_after) = (of(&data, 2), of(&slower, 2));
+        // Either way the white noise's own deviation (uniform over a unit: sqrt(3 /
+        // 12) over three dimensions), to the estimate's own spread over 60 frames.
+        for estimate in [before, seen_before] {
+            assert!((estimate / 0.5 - 1.0).abs() < 0.15, "{estimate}");
+        }
+        // Through a mean over two frames either side (the pass's at 120 Hz) the
+        // slower take hardly differs: its neighbouring frames share their originals.
+        assert!(
+            (seen_after / seen_before - 1.0).abs() < 0.05,
+            "{seen_before} -> {seen_after}"
+        );
+        // One frame of it jitters less: the interpolation averages neighbouring
+        // samples, so a little is lost; the step from frame to frame loses far more.
         assert!(
             after > 0.75 * before && after < 1.05 * before,
             "{before} -> {after}"

@@ -60,6 +60,13 @@ const STANDING_STILL_SHARE: f64 = 0.5;
 /// The distance to the pose is averaged over this much time either side.
 const PASS_SMOOTH_S: f64 = 0.02;
 
+/// How many frames at `rate` the distance to the pose is averaged over either side
+/// ([`PASS_SMOOTH_S`]), and so the scale the student's standing noise is measured at
+/// ([`Student::standing_noise`]).
+pub(crate) fn pass_smoothing(rate: Hz) -> usize {
+    (PASS_SMOOTH_S * rate.0).round() as usize
+}
+
 /// The student's side: full-rate features (pose dimensions first), the speed of each
 /// part ([`crate::body::features::speeds`]), and her standing pose.
 #[derive(Clone, Copy, Debug)]
@@ -70,7 +77,8 @@ pub struct Student<'a> {
     pub parts: usize,
     /// The mean features of the standing pose.
     pub standing: &'a [f32],
-    /// How much the pose jitters from frame to frame while standing (feature units).
+    /// How much the pose jitters while standing (feature units), seen through the
+    /// pass's mean over [`pass_smoothing`] frames either side.
     pub standing_noise: f64,
     /// How fast she moves over the standing pose, as a share of how fast she
     /// moves over the whole session (mean summed part speeds).
@@ -344,7 +352,7 @@ fn place_edge(
         balance: PASS_BALANCE,
         clear: PASS_CLEAR_NOISE * student.standing_noise,
         moving: PASS_MOVING_SHARE * of_edge.mean_speed / tempo,
-        smooth: (PASS_SMOOTH_S * rate.0).round() as usize,
+        smooth: pass_smoothing(rate),
     };
     let pose = Profile {
         series: student.features.series(),
