@@ -479,14 +479,9 @@ mod tests {
         assert_eq!(find(&pose, &speed, 45.0), None);
     }
 
-    #[test]
-    fn slowing_into_the_last_pose_and_going_on_fast_is_a_pass_at_an_end() {
-        // Comes to the pose at 0.15 of the speed she leaves it with, at frame 40:
-        // the end of a furi she slows into and the start of the next she goes on
-        // into fast. At an end the outer side is the fast one: a pass. At a start
-        // the same minimum is one that hardly rises outside: a step towards the
-        // pose before moving away.
-        let (pose, speed) = track(
+    /// Comes to the pose at 0.15 of the speed she leaves it with, at frame 40.
+    fn slow_arrival_fast_departure() -> (Vec<f32>, Vec<f32>) {
+        track(
             |i| {
                 if i < 40.0 {
                     0.3 + 0.015 * (40.0 - i)
@@ -495,7 +490,17 @@ mod tests {
                 }
             },
             100,
-        );
+        )
+    }
+
+    #[test]
+    fn slowing_into_the_last_pose_and_going_on_fast_is_a_pass_at_an_end() {
+        // Comes to the pose at 0.15 of the speed she leaves it with, at frame 40:
+        // the end of a furi she slows into and the start of the next she goes on
+        // into fast. At an end the outer side is the fast one: a pass. At a start
+        // the same minimum is one that hardly rises outside: a step towards the
+        // pose before moving away.
+        let (pose, speed) = slow_arrival_fast_departure();
         let end = find_from(&pose, &speed, 45.0, -1.0).expect("a pass at the end");
         // Midway between where the distance crosses half the rise on either side,
         // so the slow side's farther crossing draws it about a frame early.
@@ -508,16 +513,7 @@ mod tests {
         // The slow arrival of the test above, read at a start: the smoothed distance
         // is least at frame 39, its outside rises by 0.075 in 5 frames, less than
         // the balance of its inside (0.2 of 0.385), but more than a `clear` of 0.06.
-        let (pose, speed) = track(
-            |i| {
-                if i < 40.0 {
-                    0.3 + 0.015 * (40.0 - i)
-                } else {
-                    0.3 + 0.1 * (i - 40.0)
-                }
-            },
-            100,
-        );
+        let (pose, speed) = slow_arrival_fast_departure();
         let around = Around {
             guess: 45.0,
             reach: 30,
