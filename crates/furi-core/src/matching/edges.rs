@@ -43,6 +43,8 @@ const PASS_BALANCE: f64 = 0.2;
 /// 45 went beyond the metamorphic limit at 0.8x or 1.25x, against 51 (the large dev
 /// split 22 of 160 against 27); 2 did about as well (12 / 3, 46 and 24), 1 (no
 /// balance at all) worse (16 / 5, a synthetic maximum 0.162 -> 0.175 s, 25 of 160).
+/// (Chosen with the noise taken frame by frame, before it was seen through the
+/// pass's mean.)
 const PASS_CLEAR_NOISE: f64 = 1.5;
 /// and the student moving at least this share of the teacher's mean speed there.
 const PASS_MOVING_SHARE: f64 = 0.2;
