@@ -6,7 +6,8 @@ use crate::compare::ma::Side;
 use crate::compare::{against_teacher, band};
 use crate::error::{AnalysisError, Error};
 use crate::matching::{
-    self, Reference as KernelReference, align, anchored, confidence, edges, kernel, placement,
+    self, Reference as KernelReference, align, anchored, boundary::Edge, confidence, edges, kernel,
+    placement,
 };
 use crate::report::{self, FuriResult, Report};
 use crate::story::{Reference, Story};
@@ -512,6 +513,45 @@ fn speeds_at_the_furi(reference: &Reference, set: &FeatureSet) -> Features {
     speeds.slice(span.start - around.start..span.end - around.start)
 }
 
+/// The teacher's part speeds at the session's rate from up to [`edges::OUTWARD_S`]
+/// outside her boundary `edge` (as far as her file goes on beyond it) to `inside`
+/// frames inside it, fitted as the student's are, and how many of them lie outside.
+fn outward_speeds(
+    reference: &Reference,
+    (set, rate): (&FeatureSet, Hz),
+    frames: &TeacherFrames,
+    edge: Edge,
+    inside: usize,
+) -> Option<(Features, usize)> {
+    let body = &reference.prepared.body;
+    let n = body.frame_count();
+    let span_start = reference.span.start.0 as f64;
+    let step = frames.step;
+    // The boundary, and how far the file goes on beyond it, in the teacher's frames.
+    let (boundary, beyond) = match edge {
+        Edge::Start => (span_start + frames.first, span_start + frames.first),
+        Edge::End => {
+            let at = span_start + frames.last;
+            (at, n.saturating_sub(1) as f64 - at)
+        }
+    };
+    let most = edges::OUTWARD_S * reference.rate().0;
+    let outside = (beyond.clamp(0.0, most) / step).floor() as usize;
+    let position = |j: usize| boundary + edge.inwards() * (j as f64 - outside as f64) * step;
+    let frames_taken = outside + inside;
+    let (a, b) = (position(0), position(frames_taken.saturating_sub(1)));
+    // The frames the template reads, and the slopes' reach around them.
+    let reach = features::speed_half_window(reference.rate());
+    let first = (a.min(b).floor().max(0.0) as usize).saturating_sub(reach);
+    let last = ((a.max(b).ceil().max(0.0) as usize) + reach + 2).min(n);
+    if outside == 0 || first >= last {
+        return None;
+    }
+    let speeds = features::speeds(&features::compute_range(body, set, first..last), set);
+    let from_first = (0..frames_taken).map(|j| position(j) - first as f64);
+    Some((speeds.sampled_at(rate, from_first), outside))
+}
+
 /// What the teacher's boundaries are placed by, from her furi's own features `own`
 /// and those at the session's rate, `full` (at `frames`).
 fn teacher_edges(
@@ -534,6 +574,16 @@ fn teacher_edges(
         &own_speeds.sampled_at(rate, frames.backwards()),
         parts,
     );
+    let outward =
+        |edge: Edge, inside: usize| outward_speeds(reference, (set, rate), frames, edge, inside);
+    let start = match outward(Edge::Start, start.template_frames()) {
+        Some((speeds, outside)) => start.with_outward(speeds, outside, parts),
+        None => start,
+    };
+    let end = match outward(Edge::End, end.template_frames()) {
+        Some((speeds, outside)) => end.with_outward(speeds, outside, parts),
+        None => end,
+    };
     let standing = features::mean_of_first(&standing_features, standing_frames);
     let standing_stillness =
         features::mean_summed_speed(

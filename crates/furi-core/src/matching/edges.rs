@@ -8,7 +8,7 @@ use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{Around, PassRule, pass_through};
 use super::trajectory::{self, Poses};
 use crate::body::features::Features;
-use crate::units::Hz;
+use crate::units::{Hz, Seconds};
 
 /// How far a boundary may move from the first pass: at least this,
 const WINDOW_S: f64 = 0.5;
@@ -61,6 +61,20 @@ const PASS_MOVING_SHARE: f64 = 0.2;
 const STANDING_STILL_SHARE: f64 = 0.5;
 /// The distance to the pose is averaged over this much time either side.
 const PASS_SMOOTH_S: f64 = 0.02;
+/// Where the teacher's file goes on beyond her boundary moving, the movement-profile
+/// template is also begun this far outside it ([`Outward`]),
+pub const OUTWARD_S: f64 = 1.0;
+/// and its fit taken if it costs at most this many times the fit from the boundary
+/// inwards,
+const OUTWARD_COST_SHARE: f64 = 1.5;
+/// at a tempo within this factor of the furi's either way: the boundary lies a second
+/// of the teacher's time from where the template begins, and a tempo off by a tenth
+/// moves it by a tenth of a second. Chosen on the dev splits (the real cuts' own
+/// boundaries, before any later step) among 1.1, 1.15, 1.22 and the whole 1.3 of the
+/// tempos tried, with costs of 1, 1.5, 2 and 3 times: at 1.1 and 1.5, 13 of 36 such
+/// boundaries came nearer the truth by more than 0.02 s and none went further; at
+/// 1.15, 15 and 5 (one 0.57 s off), at the whole band 18 and 8.
+const OUTWARD_TEMPO_BAND: f64 = 1.1;
 
 /// How many frames at `rate` the distance to the pose is averaged over either side
 /// ([`PASS_SMOOTH_S`]), and so the scale the student's standing noise is measured at
@@ -100,6 +114,23 @@ pub struct TeacherEdge {
     pub mean_speed: f64,
     /// Her features over the template, for the pose trajectory.
     pub poses: Features,
+    /// The template begun outside the furi, where she moves there.
+    pub outward: Option<Outward>,
+}
+
+/// A movement-profile template begun [`OUTWARD_S`] outside the teacher's furi: where
+/// her file goes on beyond the boundary with the movement that leads into it (a furi
+/// marked in a recording of the whole story, story.toml giving its span), the
+/// student makes that movement too, and it places a boundary that falls in near
+/// stillness, where the template from the boundary inwards has only the stillness
+/// and the movement after it to go by.
+#[derive(Clone, Debug)]
+pub struct Outward {
+    /// The speed of each part from `outside` frames outside the boundary inwards, at
+    /// the session's rate, as long inside as the template from the boundary.
+    pub speeds: Features,
+    /// How many of its first frames lie outside the furi.
+    pub outside: usize,
 }
 
 /// The teacher's two boundaries and standing pose.
@@ -177,7 +208,32 @@ impl TeacherEdge {
             reach,
             mean_speed,
             poses: features.slice(0..pose_template_frames(frames, features)),
+            outward: None,
         }
+    }
+
+    /// How many frames the movement-profile template has.
+    pub fn template_frames(&self) -> usize {
+        self.speeds.frames()
+    }
+
+    /// Takes `speeds` (part speeds from `outside` frames outside the boundary inwards)
+    /// as the outward template, if she moves outside the boundary: at no less than
+    /// [`STANDING_STILL_SHARE`] of her mean speed within the template, the share below
+    /// which a dancer stands still. A teacher recorded alone stands there, and the
+    /// student does something else (the furi before, a ma).
+    pub fn with_outward(mut self, speeds: Features, outside: usize, parts: usize) -> TeacherEdge {
+        if outside == 0 || speeds.frames() <= outside {
+            return self;
+        }
+        let moving = (0..outside)
+            .map(|j| summed(speeds.row(j), parts))
+            .sum::<f64>()
+            / outside as f64;
+        if moving >= STANDING_STILL_SHARE * self.mean_speed {
+            self.outward = Some(Outward { speeds, outside });
+        }
+        self
     }
 }
 
@@ -330,9 +386,14 @@ fn place_edge(
         rival_frames: boundary::RIVAL_S * rate.0 * tempo,
         rate,
     };
-    let Some(fit) = boundary::place(&speeds, &template, edge, search) else {
+    let Some(inward) = boundary::place(&speeds, &template, edge, search) else {
         return placed_over_filled(speeds, template, edge, search);
     };
+    let fit = of_edge
+        .outward
+        .as_ref()
+        .and_then(|outward| fitted_from_outside(&speeds, outward, edge, search, inward))
+        .unwrap_or(inward);
     let posture = posture_offset(student, teacher, of_edge.pose.len());
     let target: Vec<f32> = match &posture {
         Some(offset) => of_edge
@@ -387,9 +448,44 @@ fn place_edge(
                 fit,
                 search,
                 posture_known: posture.is_some(),
+                profile_cost: inward.cost,
             },
         ),
     }
+}
+
+/// The fit of the template begun outside the furi, as a fit of the boundary, where it
+/// fits about as well as the template from the boundary (`inward`) and at about the
+/// furi's tempo ([`OUTWARD_COST_SHARE`], [`OUTWARD_TEMPO_BAND`]).
+fn fitted_from_outside(
+    speeds: &Profile<'_>,
+    outward: &Outward,
+    edge: Edge,
+    search: Search,
+    inward: BoundaryFit,
+) -> Option<BoundaryFit> {
+    let template = Profile {
+        series: outward.speeds.series(),
+        filled: &outward.speeds.filled,
+    };
+    // The template's first frame lies `outside` of the teacher's frames outwards.
+    let inwards_from_first = |tempo: f64| edge.inwards() * outward.outside as f64 * tempo;
+    let shifted = Search {
+        guess: search.guess - inwards_from_first(search.tempo),
+        ..search
+    };
+    let fit = boundary::place(speeds, &template, edge, shifted)?;
+    let tempo_ratio = fit.tempo / search.tempo;
+    let agrees = f64::from(fit.cost) <= OUTWARD_COST_SHARE * f64::from(inward.cost)
+        && tempo_ratio.ln().abs() <= OUTWARD_TEMPO_BAND.ln();
+    agrees.then(|| {
+        let frame = fit.frame + inwards_from_first(fit.tempo);
+        BoundaryFit {
+            frame,
+            moved: Seconds((frame - search.guess).abs() / search.rate.0),
+            ..fit
+        }
+    })
 }
 
 /// A movement profile's fit, with what it was fitted on.
@@ -401,6 +497,10 @@ struct Undecided<'a> {
     search: Search,
     /// Whether the posture offset is known ([`posture_offset`]).
     posture_known: bool,
+    /// The cost of the template's fit from the boundary inwards (`fit` may be the
+    /// outward template's, [`fitted_from_outside`]): what its cost elsewhere is
+    /// measured against.
+    profile_cost: f32,
 }
 
 /// The movement profile's place, unless a rival place fits almost as well: then
@@ -448,7 +548,8 @@ fn placed_by_pose_if_undecided(
         let offset = frame.round() as i64;
         boundary::best_tempo_among(&undecided.speeds, &undecided.template, edge, search, offset)
             .map_or(f64::INFINITY, |(_, _, cost)| {
-                f64::from(cost) / f64::from(fit.cost).max(f64::from(f32::MIN_POSITIVE))
+                f64::from(cost)
+                    / f64::from(undecided.profile_cost).max(f64::from(f32::MIN_POSITIVE))
             })
     };
     let Some(by_pose) = trajectory::place(&poses, edge, search) else {
@@ -512,6 +613,90 @@ mod tests {
             })
             .collect();
         assert_eq!(template_frames(&speeds, rate), 51);
+    }
+
+    /// One part's speed (teacher frames from her boundary): the movement before the
+    /// furi coming to rest 0.6 s before it, stillness, the furi's first movement 1.2
+    /// s after it.
+    fn speed_through_a_stillness(t: f64) -> f32 {
+        let bell = |at: f64, width: f64| (-((t - at) / width).powi(2)).exp();
+        (0.05 + 5.0 * bell(-80.0, 15.0) + 5.0 * bell(120.0, 15.0)) as f32
+    }
+
+    /// The student's speeds: the teacher's played at `tempo` with her boundary at
+    /// frame 500 and a little noise, at 100 Hz.
+    fn student_through_a_stillness(tempo: f64) -> Features {
+        let data = (0..1200)
+            .map(|i| {
+                let noise = 0.02 * ((i as f64 * 12.9898).sin() * 43758.5453).fract() as f32;
+                speed_through_a_stillness((i as f64 - 500.0) / tempo) + noise.abs()
+            })
+            .collect();
+        Features {
+            rate: Hz(100.0),
+            dims: 1,
+            data,
+            filled: Vec::new(),
+        }
+    }
+
+    /// The teacher's template from `outside` frames outside her start to `inside`
+    /// frames inside it.
+    fn teacher_from(outside: usize, inside: usize) -> Features {
+        Features {
+            rate: Hz(100.0),
+            dims: 1,
+            data: (0..outside + inside)
+                .map(|j| speed_through_a_stillness(j as f64 - outside as f64))
+                .collect(),
+            filled: Vec::new(),
+        }
+    }
+
+    /// The fit from the boundary inwards and the outward template's (if taken) of a
+    /// student at `student_tempo`, searched for at `search_tempo`, the first pass
+    /// 0.2 s late.
+    fn fits_through_a_stillness(
+        student_tempo: f64,
+        search_tempo: f64,
+    ) -> (BoundaryFit, Option<BoundaryFit>) {
+        let student = student_through_a_stillness(student_tempo);
+        let speeds = Profile {
+            series: student.series(),
+            filled: &student.filled,
+        };
+        let inward = teacher_from(0, 160);
+        let search = Search {
+            guess: 520.0,
+            tempo: search_tempo,
+            window: 60,
+            rival_frames: 25.0,
+            rate: Hz(100.0),
+        };
+        let template = Profile {
+            series: inward.series(),
+            filled: &inward.filled,
+        };
+        let fit = boundary::place(&speeds, &template, Edge::Start, search).expect("a fit");
+        let outward = Outward {
+            speeds: teacher_from(100, 160),
+            outside: 100,
+        };
+        (
+            fit,
+            fitted_from_outside(&speeds, &outward, Edge::Start, search, fit),
+        )
+    }
+
+    #[test]
+    fn the_movement_before_a_still_start_places_it_at_the_furis_tempo() {
+        let (_, outward) = fits_through_a_stillness(1.05, 1.0);
+        let outward = outward.expect("the outward template fits at the furi's tempo");
+        assert!((outward.frame - 500.0).abs() < 2.0, "{}", outward.frame);
+        assert!((outward.moved.0 - 0.2).abs() < 0.02, "{:?}", outward.moved);
+        // Far from the furi's tempo the stillness could be any length: not taken.
+        let (_, outward) = fits_through_a_stillness(1.25, 1.0);
+        assert!(outward.is_none(), "{outward:?}");
     }
 
     #[test]
