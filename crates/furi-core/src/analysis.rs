@@ -574,23 +574,23 @@ fn teacher_edges(
         &own_speeds.sampled_at(rate, frames.backwards()),
         parts,
     );
+    let furi_speed = features::mean_summed_speed(&own_speeds, parts, own_speeds.frames());
     let outward =
         |edge: Edge, inside: usize| outward_speeds(reference, (set, rate), frames, edge, inside);
     let start = match outward(Edge::Start, start.template_frames()) {
-        Some((speeds, outside)) => start.with_outward(speeds, outside, parts),
+        Some((speeds, outside)) => start.with_outward(speeds, outside, (parts, furi_speed)),
         None => start,
     };
     let end = match outward(Edge::End, end.template_frames()) {
-        Some((speeds, outside)) => end.with_outward(speeds, outside, parts),
+        Some((speeds, outside)) => end.with_outward(speeds, outside, (parts, furi_speed)),
         None => end,
     };
     let standing = features::mean_of_first(&standing_features, standing_frames);
-    let standing_stillness =
-        features::mean_summed_speed(
-            &features::speeds(&standing_features, set),
-            parts,
-            standing_frames,
-        ) / features::mean_summed_speed(&own_speeds, parts, own_speeds.frames());
+    let standing_stillness = features::mean_summed_speed(
+        &features::speeds(&standing_features, set),
+        parts,
+        standing_frames,
+    ) / furi_speed;
     edges::Teacher {
         start,
         end,

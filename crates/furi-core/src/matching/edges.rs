@@ -219,18 +219,26 @@ impl TeacherEdge {
 
     /// Takes `speeds` (part speeds from `outside` frames outside the boundary inwards)
     /// as the outward template, if she moves outside the boundary: at no less than
-    /// [`STANDING_STILL_SHARE`] of her mean speed within the template, the share below
-    /// which a dancer stands still. A teacher recorded alone stands there, and the
-    /// student does something else (the furi before, a ma).
-    pub fn with_outward(mut self, speeds: Features, outside: usize, parts: usize) -> TeacherEdge {
-        if outside == 0 || speeds.frames() <= outside {
+    /// [`STANDING_STILL_SHARE`] of her mean speed over her furi (`furi_speed`), the
+    /// share below which a dancer stands still. A teacher recorded alone stands
+    /// there, and the student does something else (the furi before, a ma). Not if
+    /// her file goes on for less than half of [`OUTWARD_S`]: a few frames outside
+    /// tell nothing the template from the boundary does not.
+    pub fn with_outward(
+        mut self,
+        speeds: Features,
+        outside: usize,
+        (parts, furi_speed): (usize, f64),
+    ) -> TeacherEdge {
+        let least = (0.5 * OUTWARD_S * speeds.rate.0).round() as usize;
+        if outside < least.max(1) || speeds.frames() <= outside {
             return self;
         }
         let moving = (0..outside)
             .map(|j| summed(speeds.row(j), parts))
             .sum::<f64>()
             / outside as f64;
-        if moving >= STANDING_STILL_SHARE * self.mean_speed {
+        if moving >= STANDING_STILL_SHARE * furi_speed {
             self.outward = Some(Outward { speeds, outside });
         }
         self
