@@ -515,7 +515,8 @@ fn speeds_at_the_furi(reference: &Reference, set: &FeatureSet) -> Features {
 
 /// The teacher's part speeds at the session's rate from up to [`edges::OUTWARD_S`]
 /// outside her boundary `edge` (as far as her file goes on beyond it) to `inside`
-/// frames inside it, fitted as the student's are, and how many of them lie outside.
+/// frames inside it, fitted as the student's are, and how many of them lie outside;
+/// None where her file goes on for less than [`edges::OUTWARD_LEAST_SHARE`] of it.
 fn outward_speeds(
     reference: &Reference,
     (set, rate): (&FeatureSet, Hz),
@@ -536,7 +537,10 @@ fn outward_speeds(
         }
     };
     let most = edges::OUTWARD_S * reference.rate().0;
-    let outside = (beyond.clamp(0.0, most) / step).floor() as usize;
+    if beyond < edges::OUTWARD_LEAST_SHARE * most {
+        return None;
+    }
+    let outside = (beyond.min(most) / step).floor() as usize;
     let position = |j: usize| boundary + edge.inwards() * (j as f64 - outside as f64) * step;
     let frames_taken = outside + inside;
     let (a, b) = (position(0), position(frames_taken.saturating_sub(1)));

@@ -64,6 +64,9 @@ const PASS_SMOOTH_S: f64 = 0.02;
 /// Where the teacher's file goes on beyond her boundary moving, the movement-profile
 /// template is also begun this far outside it ([`Outward`]),
 pub const OUTWARD_S: f64 = 1.0;
+/// Not where her file goes on for less than this share of it: a few frames outside
+/// tell nothing the template from the boundary does not.
+pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
 /// and its fit taken if it costs at most this many times the fit from the boundary
 /// inwards,
 const OUTWARD_COST_SHARE: f64 = 1.5;
@@ -221,17 +224,14 @@ impl TeacherEdge {
     /// as the outward template, if she moves outside the boundary: at no less than
     /// [`STANDING_STILL_SHARE`] of her mean speed over her furi (`furi_speed`), the
     /// share below which a dancer stands still. A teacher recorded alone stands
-    /// there, and the student does something else (the furi before, a ma). Not if
-    /// her file goes on for less than half of [`OUTWARD_S`]: a few frames outside
-    /// tell nothing the template from the boundary does not.
+    /// there, and the student does something else (the furi before, a ma).
     pub fn with_outward(
         mut self,
         speeds: Features,
         outside: usize,
         (parts, furi_speed): (usize, f64),
     ) -> TeacherEdge {
-        let least = (0.5 * OUTWARD_S * speeds.rate.0).round() as usize;
-        if outside < least.max(1) || speeds.frames() <= outside {
+        if outside == 0 || speeds.frames() <= outside {
             return self;
         }
         let moving = (0..outside)
