@@ -64,20 +64,20 @@ const PASS_SMOOTH_S: f64 = 0.02;
 /// Where the teacher's file goes on beyond her boundary moving, the movement-profile
 /// template is also begun this far outside it ([`Outward`]),
 pub const OUTWARD_S: f64 = 1.0;
-/// Not where her file goes on for less than this share of it: a few frames outside
-/// tell nothing the template from the boundary does not.
-pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
 /// and its fit taken if it costs at most this many times the fit from the boundary
 /// inwards,
 const OUTWARD_COST_SHARE: f64 = 1.5;
 /// at a tempo within this factor of the furi's either way: the boundary lies a second
 /// of the teacher's time from where the template begins, and a tempo off by a tenth
-/// moves it by a tenth of a second. Chosen on the dev splits (the real cuts' own
-/// boundaries, before any later step) among 1.1, 1.15, 1.22 and the whole 1.3 of the
+/// moves it by a tenth of a second. Chosen on the large dev split's real cuts (their
+/// fits alone, before any later step) among 1.1, 1.15, 1.22 and the whole 1.3 of the
 /// tempos tried, with costs of 1, 1.5, 2 and 3 times: at 1.1 and 1.5, 13 of 36 such
-/// boundaries came nearer the truth by more than 0.02 s and none went further; at
-/// 1.15, 15 and 5 (one 0.57 s off), at the whole band 18 and 8.
+/// fits came nearer the truth by more than 0.02 s and none went further; at 1.15, 15
+/// and 5 (one 0.57 s off), at the whole band 18 and 8.
 const OUTWARD_TEMPO_BAND: f64 = 1.1;
+/// Not where her file goes on for less than this share of [`OUTWARD_S`]: a few
+/// frames outside tell nothing the template from the boundary does not.
+pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
 
 /// How many frames at `rate` the distance to the pose is averaged over either side
 /// ([`PASS_SMOOTH_S`]), and so the scale the student's standing noise is measured at
@@ -623,9 +623,9 @@ mod tests {
         assert_eq!(template_frames(&speeds, rate), 51);
     }
 
-    /// One part's speed (teacher frames from her boundary): the movement before the
-    /// furi coming to rest 0.6 s before it, stillness, the furi's first movement 1.2
-    /// s after it.
+    /// One part's speed at `t` teacher frames (100 Hz) from her start: the movement
+    /// before the furi coming to rest half a second before it, stillness, the furi's
+    /// first movement 1.2 s after it.
     fn speed_through_a_stillness(t: f64) -> f32 {
         let bell = |at: f64, width: f64| (-((t - at) / width).powi(2)).exp();
         (0.05 + 5.0 * bell(-80.0, 15.0) + 5.0 * bell(120.0, 15.0)) as f32
@@ -661,13 +661,12 @@ mod tests {
         }
     }
 
-    /// The fit from the boundary inwards and the outward template's (if taken) of a
-    /// student at `student_tempo`, searched for at `search_tempo`, the first pass
-    /// 0.2 s late.
-    fn fits_through_a_stillness(
+    /// The outward template's fit, if taken, of a student at `student_tempo`,
+    /// searched for at `search_tempo`, the first pass 0.2 s late.
+    fn outward_fit_through_a_stillness(
         student_tempo: f64,
         search_tempo: f64,
-    ) -> (BoundaryFit, Option<BoundaryFit>) {
+    ) -> Option<BoundaryFit> {
         let student = student_through_a_stillness(student_tempo);
         let speeds = Profile {
             series: student.series(),
@@ -690,20 +689,17 @@ mod tests {
             speeds: teacher_from(100, 160),
             outside: 100,
         };
-        (
-            fit,
-            fitted_from_outside(&speeds, &outward, Edge::Start, search, fit),
-        )
+        fitted_from_outside(&speeds, &outward, Edge::Start, search, fit)
     }
 
     #[test]
     fn the_movement_before_a_still_start_places_it_at_the_furis_tempo() {
-        let (_, outward) = fits_through_a_stillness(1.05, 1.0);
-        let outward = outward.expect("the outward template fits at the furi's tempo");
+        let outward = outward_fit_through_a_stillness(1.05, 1.0)
+            .expect("the outward template fits at the furi's tempo");
         assert!((outward.frame - 500.0).abs() < 2.0, "{}", outward.frame);
         assert!((outward.moved.0 - 0.2).abs() < 0.02, "{:?}", outward.moved);
         // Far from the furi's tempo the stillness could be any length: not taken.
-        let (_, outward) = fits_through_a_stillness(1.25, 1.0);
+        let outward = outward_fit_through_a_stillness(1.25, 1.0);
         assert!(outward.is_none(), "{outward:?}");
     }
 
