@@ -304,12 +304,16 @@ pub(crate) fn compute_range(
 /// [`SPEED_HALF_WINDOW_S`] either side, one-sided at the ends; a part whose samples
 /// there were interpolated is marked filled.
 pub(crate) fn speeds(features: &Features, set: &FeatureSet) -> Features {
+    speeds_over(features, set.parts.len(), speed_half_window(features.rate))
+}
+
+/// [`speeds`] of features whose first `3 * parts` dimensions are the parts'
+/// directions, each fitted over `k` frames either side.
+pub(crate) fn speeds_over(features: &Features, parts: usize, k: usize) -> Features {
     let n = features.frames();
-    let parts = set.parts.len();
     let dims = features.dims;
     let extra = dims - parts * 3;
     let out_dims = parts + extra;
-    let k = speed_half_window(features.rate);
     let window = |i: usize| (i.saturating_sub(k), (i + k).min(n.saturating_sub(1)));
     let mut data = vec![0.0f32; n * out_dims];
     // Frames are independent: on every core.
@@ -461,7 +465,7 @@ pub(crate) fn pose_noise(
 const NOISE_HALF_WINDOW_S: f64 = 0.05;
 
 /// The speeds of [`speeds`] are slopes fitted over this much time either side.
-const SPEED_HALF_WINDOW_S: f64 = 0.08;
+pub(crate) const SPEED_HALF_WINDOW_S: f64 = 0.08;
 
 /// How many frames at `rate` the speeds of [`speeds`] are fitted over either side.
 pub(crate) fn speed_half_window(rate: Hz) -> usize {

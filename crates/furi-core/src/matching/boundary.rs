@@ -155,7 +155,7 @@ impl Search {
 }
 
 /// Tempos tried around the furi's mean: within a factor of this either way,
-const TEMPO_SPREAD: f64 = 1.3;
+pub(crate) const TEMPO_SPREAD: f64 = 1.3;
 /// in this many steps each way, then refined between the steps.
 const TEMPO_STEPS: i32 = 4;
 /// The offsets are first tried this many times over the template's length,

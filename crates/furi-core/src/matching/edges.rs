@@ -7,7 +7,7 @@
 use super::boundary::{self, BoundaryFit, Edge, Profile, Search};
 use super::pass::{Around, PassRule, pass_through};
 use super::trajectory::{self, Poses};
-use crate::body::features::Features;
+use crate::body::features::{self, Features};
 use crate::units::{Hz, Seconds};
 
 /// How far a boundary may move from the first pass: at least this,
@@ -75,6 +75,15 @@ const OUTWARD_COST_SHARE: f64 = 1.5;
 /// fits came nearer the truth by more than 0.02 s and none went further; at 1.15, 15
 /// and 5 (one 0.57 s off), at the whole band 18 and 8.
 const OUTWARD_TEMPO_BAND: f64 = 1.1;
+/// The student's part speeds at a boundary are fitted over the teacher's window
+/// times the furi's tempo (the window her template has as it is slid at that tempo:
+/// the same take played slower or faster is then seen through the same window of
+/// its movement), except where the student's time to the neighbouring furi beyond
+/// the boundary is less than this much of the teacher's time: a slow student's
+/// wider window blurs a short ma (a repeat's end and the next furi's start 0.2 s
+/// apart crossed by 0.04 s). Chosen on the dev splits among 0 (everywhere), 0.25,
+/// 0.5 and 1: see docs/matching.md.
+const SCALED_WINDOW_LEAST_GAP_S: f64 = 0.25;
 /// Not where her file goes on for less than this share of [`OUTWARD_S`]: a few
 /// frames outside tell nothing the template from the boundary does not.
 pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
@@ -312,6 +321,32 @@ pub struct Placed {
     /// Session frames, fractional.
     pub frame: f64,
     pub placing: Placing,
+}
+
+impl Placed {
+    /// The same boundary `frames` later: placed in a part of the session that
+    /// begins there.
+    fn later_by(self, frames: f64) -> Placed {
+        let later = |fit: BoundaryFit| BoundaryFit {
+            frame: fit.frame + frames,
+            ..fit
+        };
+        Placed {
+            frame: self.frame + frames,
+            placing: match self.placing {
+                Placing::Pass { profile } => Placing::Pass {
+                    profile: later(profile),
+                },
+                Placing::Profile(fit) => Placing::Profile(later(fit)),
+                Placing::Pose { profile } => Placing::Pose {
+                    profile: later(profile),
+                },
+                Placing::Filled(fit) => Placing::Filled(later(fit)),
+                Placing::FirstPass => Placing::FirstPass,
+                Placing::Neighbour(fit) => Placing::Neighbour(later(fit)),
+            },
+        }
+    }
 }
 
 /// Where the student was not seen near the boundary, the movement profile over the
@@ -577,22 +612,99 @@ fn placed_by_pose_if_undecided(
     }
 }
 
+/// The student's part speeds fitted over [`features::speed_half_window`] times the
+/// furi's `tempo`, the window the teacher's template has as it is slid at that tempo,
+/// in the frames of the session a boundary near `guess` is placed from (`reach`
+/// either side): her copy of those frames and their first frame. None where the
+/// window is the session's own, or where `gap`, her time to the neighbouring furi
+/// beyond the boundary (seconds; None: none there), is shorter than
+/// [`SCALED_WINDOW_LEAST_GAP_S`] of the teacher's time.
+fn at_tempo(
+    student: &Student<'_>,
+    tempo: f64,
+    gap: Option<f64>,
+    (guess, reach): (usize, usize),
+) -> Option<(usize, Features, Features)> {
+    let rate = student.features.rate;
+    let own = features::speed_half_window(rate);
+    let k = ((features::SPEED_HALF_WINDOW_S * tempo * rate.0).round() as usize).max(1);
+    let short_ma = gap.is_some_and(|gap| gap / tempo < SCALED_WINDOW_LEAST_GAP_S);
+    if k == own || short_ma {
+        return None;
+    }
+    let n = student.features.frames();
+    // And the speeds' window beyond them, so that each is fitted as over the session.
+    let first = guess.saturating_sub(reach + k);
+    let frames = student
+        .features
+        .slice(first..(guess + reach + k + 1).min(n));
+    let speeds = features::speeds_over(&frames, student.parts, k);
+    Some((first, frames, speeds))
+}
+
+/// Places one boundary as [`place_edge`] does, with the student's speeds fitted at
+/// the furi's tempo where [`at_tempo`] gives them.
+fn place_edge_at_tempo(
+    student: &Student<'_>,
+    teacher: &Teacher,
+    edge: Edge,
+    (guess, gap): (usize, Option<f64>),
+    tempo: f64,
+    window: usize,
+) -> Placed {
+    let of_edge = match edge {
+        Edge::Start => &teacher.start,
+        Edge::End => &teacher.end,
+    };
+    let rate = student.features.rate;
+    // Every frame the fits read, and a second more: the window, the longer template
+    // slid at the slowest tempo tried, the pass's reach and its sides.
+    let template = of_edge
+        .outward
+        .as_ref()
+        .map_or(0, |o| o.speeds.frames())
+        .max(of_edge.speeds.frames()) as f64;
+    let beyond =
+        (template * boundary::TEMPO_SPREAD + (PASS_REACH_S + PASS_SIDE_S + 1.0) * rate.0) * tempo;
+    let reach = window + beyond.ceil() as usize;
+    let Some((first, frames, speeds)) = at_tempo(student, tempo, gap, (guess, reach)) else {
+        return place_edge(student, teacher, edge, guess, tempo, window);
+    };
+    let local = Student {
+        features: &frames,
+        speeds: &speeds,
+        ..*student
+    };
+    place_edge(&local, teacher, edge, guess - first, tempo, window).later_by(first as f64)
+}
+
 /// Both boundaries of a first-pass furi `(start, end)` (inclusive full-rate frames);
-/// `tempo` is its mean (session frames per teacher frame). A furi whose placed
-/// boundaries would cross keeps the first pass's.
+/// `tempo` is its mean (session frames per teacher frame), `gaps` the student's time
+/// (seconds) to the furi before it and after it (None: none there). A furi whose
+/// placed boundaries would cross keeps the first pass's.
 pub fn place(
     student: &Student<'_>,
     teacher: &Teacher,
     (start, end): (usize, usize),
     tempo: f64,
+    gaps: (Option<f64>, Option<f64>),
 ) -> (Placed, Placed) {
     let rate = student.features.rate;
     let window = (rate.0 * WINDOW_S)
         .max(WINDOW_SHARE * (end - start) as f64)
         .round() as usize;
     let (s, e) = rayon::join(
-        || place_edge(student, teacher, Edge::Start, start, tempo, window),
-        || place_edge(student, teacher, Edge::End, end, tempo, window),
+        || {
+            place_edge_at_tempo(
+                student,
+                teacher,
+                Edge::Start,
+                (start, gaps.0),
+                tempo,
+                window,
+            )
+        },
+        || place_edge_at_tempo(student, teacher, Edge::End, (end, gaps.1), tempo, window),
     );
     if e.frame > s.frame {
         (s, e)
@@ -710,5 +822,70 @@ mod tests {
         let speeds: Vec<f64> = (0..600).map(|i| if i < 150 { 0.01 } else { 5.0 }).collect();
         let frames = template_frames(&speeds, rate);
         assert!(frames > 150 && frames <= 300, "{frames}");
+    }
+
+    /// One part turning at an uneven rate, 100 Hz.
+    fn one_part_turning(frames: usize) -> Features {
+        let data = (0..frames)
+            .flat_map(|i| {
+                let t = i as f64 / 100.0;
+                let angle = t + 0.3 * (3.0 * t).sin();
+                [angle.cos() as f32, angle.sin() as f32, 0.0]
+            })
+            .collect();
+        Features {
+            rate: Hz(100.0),
+            dims: 3,
+            data,
+            filled: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_boundary_is_placed_on_speeds_fitted_over_the_teachers_window_at_the_furis_tempo() {
+        let features = one_part_turning(2000);
+        let own = features::speeds_over(&features, 1, features::speed_half_window(Hz(100.0)));
+        let student = Student {
+            features: &features,
+            speeds: &own,
+            parts: 1,
+            standing: &[1.0, 0.0, 0.0],
+            standing_noise: 0.0,
+            standing_stillness: 0.1,
+        };
+        // 0.08 s at 1.25 times the teacher's tempo: 10 frames either side, not 8.
+        let (first, frames, speeds) =
+            at_tempo(&student, 1.25, None, (1000, 300)).expect("a window of its own");
+        assert_eq!((first, frames.frames()), (690, 621));
+        // Within reach of the boundary, as if fitted over the whole session.
+        let over_the_session = features::speeds_over(&features, 1, 10);
+        assert_eq!(
+            speeds.data[700 - first..=1300 - first],
+            over_the_session.data[700..=1300]
+        );
+        // At the teacher's tempo, or a ma of less than a quarter second of her time
+        // beyond the boundary: the session's own speeds.
+        assert!(at_tempo(&student, 1.0, None, (1000, 300)).is_none());
+        assert!(at_tempo(&student, 1.25, Some(0.3), (1000, 300)).is_none());
+        assert!(at_tempo(&student, 1.25, Some(0.32), (1000, 300)).is_some());
+    }
+
+    #[test]
+    fn a_boundary_placed_in_a_part_of_the_session_keeps_its_fit_with_it() {
+        let fit = BoundaryFit {
+            frame: 9.5,
+            cost: 0.1,
+            tempo: 1.0,
+            rival_cost: 1.0,
+            unseen_share: 0.0,
+            moved: Seconds(0.1),
+        };
+        let placed = Placed {
+            frame: 10.0,
+            placing: Placing::Pass { profile: fit },
+        }
+        .later_by(100.0);
+        assert_eq!(placed.frame, 110.0);
+        assert_eq!(placed.placing.fit().map(|f| f.frame), Some(109.5));
     }
 }
