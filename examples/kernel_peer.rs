@@ -1,13 +1,17 @@
-//! furi's side of the peer comparison in `benches/peers/`: reads a reference and a
-//! session written as little-endian f32 rows, runs the dispatched subsequence kernel
-//! and prints its time, throughput, best match and peak memory as `key=value` lines.
+//! furi's side of the peer comparison in `benches/peers/`: reads a session and the
+//! references of a story written as little-endian f32 rows, matches every reference
+//! in the session with the dispatched subsequence kernel, one after another on one
+//! core and all at once on every core (as `furi analyze` matches a story's furi),
+//! and prints the times, throughput, best matches and peak memory as `key=value`
+//! lines.
 //!
-//! `cargo run --release --example kernel_peer -- REFERENCE.f32 SESSION.f32 DIMS [REPEATS]`
+//! `cargo run --release --example kernel_peer -- SESSION.f32 DIMS REPEATS REFERENCE.f32...`
 
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use furi::matching::{self, Reference, Series, simd};
+use furi::matching::{self, EndMatch, Reference, Series, simd};
+use rayon::prelude::*;
 
 fn read_f32(path: &str) -> anyhow::Result<Vec<f32>> {
     let bytes = std::fs::read(path).with_context(|| format!("{path}: cannot read"))?;
@@ -31,46 +35,77 @@ fn peak_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
-    let [_, reference, session, dims, rest @ ..] = args.as_slice() else {
-        bail!("usage: kernel_peer REFERENCE.f32 SESSION.f32 DIMS [REPEATS]");
-    };
-    let dims: usize = dims.parse().context("DIMS")?;
-    let repeats: usize = rest
-        .first()
-        .map(|r| r.parse())
-        .transpose()
-        .context("REPEATS")?
-        .unwrap_or(3);
-    let (reference, session) = (read_f32(reference)?, read_f32(session)?);
-    if dims == 0 || reference.len() % dims != 0 || session.len() % dims != 0 || reference.is_empty()
-    {
-        bail!("the files do not hold whole rows of {dims} values");
-    }
-    let reference = Reference::new(Series::new(&reference, dims));
-    let session = Series::new(&session, dims);
-    let (m, n) = (reference.frames, session.frames());
-    let mut best_seconds = f64::INFINITY;
-    let mut ends = Vec::new();
+/// The least time of `repeats` runs of `run`, in seconds, and the last run's result.
+fn fastest<T>(repeats: usize, mut run: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut last = None;
     for _ in 0..repeats.max(1) {
         let t = Instant::now();
-        ends = matching::subsequence(&reference, session);
-        best_seconds = best_seconds.min(t.elapsed().as_secs_f64());
+        last = Some(run());
+        best = best.min(t.elapsed().as_secs_f64());
     }
-    let (end, best) = ends
-        .iter()
+    (best, last.expect("at least one run"))
+}
+
+/// The best match's end frame and the match.
+fn best_match(ends: &[EndMatch]) -> Option<(usize, &EndMatch)> {
+    ends.iter()
         .enumerate()
         .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
-        .context("empty session")?;
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let [_, session, dims, repeats, references @ ..] = args.as_slice() else {
+        bail!("usage: kernel_peer SESSION.f32 DIMS REPEATS REFERENCE.f32...");
+    };
+    let dims: usize = dims.parse().context("DIMS")?;
+    let repeats: usize = repeats.parse().context("REPEATS")?;
+    let session = read_f32(session)?;
+    let references = references
+        .iter()
+        .map(|path| read_f32(path))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let whole_rows =
+        |values: &[f32]| !values.is_empty() && values.len().is_multiple_of(dims.max(1));
+    if dims == 0
+        || references.is_empty()
+        || !whole_rows(&session)
+        || !references.iter().all(|r| whole_rows(r))
+    {
+        bail!("the files do not hold whole rows of {dims} values, or no reference was given");
+    }
+    let references: Vec<Reference> = references
+        .iter()
+        .map(|r| Reference::new(Series::new(r, dims)))
+        .collect();
+    let session = Series::new(&session, dims);
+    let match_one = |reference: &Reference| matching::subsequence(reference, session);
+    let (one_core, _) = fastest(repeats, || {
+        references.iter().map(match_one).collect::<Vec<_>>()
+    });
+    let (every_core, matches) = fastest(repeats, || {
+        references.par_iter().map(match_one).collect::<Vec<_>>()
+    });
+    let cells: usize = references.iter().map(|r| r.frames * session.frames()).sum();
     println!("path={}", simd::best_path());
-    println!("m={m}\nn={n}\ndims={dims}");
-    println!("seconds={best_seconds:.6}");
-    println!("cells_per_second={:.4e}", (m * n) as f64 / best_seconds);
+    println!("references={}", references.len());
     println!(
-        "best_start={}\nbest_end={end}\nbest_cost={}",
-        best.start, best.cost
+        "m={}\nn={}\ndims={dims}",
+        references[0].frames,
+        session.frames()
     );
+    println!("seconds_one_core={one_core:.6}");
+    println!("seconds={every_core:.6}");
+    println!("cores={}", rayon::current_num_threads());
+    println!("cells_per_second_one_core={:.4e}", cells as f64 / one_core);
+    let best: Vec<String> = matches
+        .iter()
+        .map(|ends| {
+            best_match(ends).map_or("none".into(), |(end, m)| format!("{}..{end}", m.start))
+        })
+        .collect();
+    println!("best_matches={}", best.join(","));
     if let Some(mib) = peak_mib() {
         println!("peak_mib={mib:.1}");
     }
