@@ -118,20 +118,23 @@ fn rms_speed(window: &[[Vec3; Role::COUNT]], rate: Hz) -> f64 {
     // finite f32 values times weights this small is finite in f64, and a NaN or an
     // infinity in the window leaves it NaN or infinite: so a role whose sum is not
     // finite had a gap in the window.
-    let mut sums = [glam::DVec3::ZERO; Role::COUNT];
+    // The coordinates of every role side by side, so that the sums run in vector
+    // lanes, each still in frame order.
+    let mut sums = [0.0f64; 3 * Role::COUNT];
     for (f, roles) in window.iter().enumerate() {
         let w = f as f64 - centre;
-        for (sum, p) in sums.iter_mut().zip(roles) {
-            *sum += p.as_dvec3() * w;
+        let coordinates: &[f32] = bytemuck::cast_slice(roles.as_slice());
+        for (sum, &x) in sums.iter_mut().zip(coordinates) {
+            *sum += f64::from(x) * w;
         }
     }
     let mut sum = 0.0;
     let mut roles = 0usize;
-    for weighted in &sums {
+    for weighted in sums.chunks_exact(3).map(glam::DVec3::from_slice) {
         if !weighted.is_finite() {
             continue;
         }
-        let slope = *weighted * (rate.0 / norm);
+        let slope = weighted * (rate.0 / norm);
         sum += slope.length_squared();
         roles += 1;
     }
