@@ -180,13 +180,13 @@ pub fn analyze_prepared(
         }
         found.extend(instances.into_iter().map(|p| (m, p)));
     }
-    let gaps = gaps_beside(&found, factor, session.body.rate);
+    let beside = gaps_beside(&found, factor, session.body.rate);
     let mut spans: Vec<FoundSpan> = found
         .par_iter()
-        .zip(&gaps)
-        .map(|(&(m, coarse), &gaps)| {
+        .zip(&beside)
+        .map(|(&(m, coarse), &beside)| {
             let sf = &session_sets[m.session_features];
-            found_span(session, m, sf, coarse, factor, options, gaps)
+            found_span(session, m, sf, coarse, factor, options, beside)
         })
         .collect();
     resolve_neighbours(&mut spans, session.body.rate);
@@ -617,15 +617,15 @@ struct FoundSpan {
     tempo: f64,
 }
 
-/// The student's time (seconds) from each first-pass instance in `found` to the one
-/// before it and to the one after it in the session, at the full rate (`factor`
-/// full-rate frames a coarse frame); None where there is none.
+/// The student's time from each first-pass instance in `found` to the one before it
+/// and to the one after it in the session (`factor` full-rate frames a coarse
+/// frame).
 fn gaps_beside(
     found: &[(&Matched, &placement::Placed)],
     factor: usize,
     rate: Hz,
-) -> Vec<(Option<f64>, Option<f64>)> {
-    let seconds = |coarse: usize| (coarse * factor) as f64 / rate.0;
+) -> Vec<edges::Beside> {
+    let seconds = |coarse: usize| Seconds((coarse * factor) as f64 / rate.0);
     found
         .iter()
         .map(|&(_, p)| {
@@ -639,10 +639,10 @@ fn gaps_beside(
                 .map(|(_, q)| q.start)
                 .filter(|&s| s > p.end)
                 .min();
-            (
-                before.map(|e| seconds(p.start - e)),
-                after.map(|s| seconds(s - p.end)),
-            )
+            edges::Beside {
+                before: before.map(|e| seconds(p.start - e)),
+                after: after.map(|s| seconds(s - p.end)),
+            }
         })
         .collect()
 }
@@ -655,7 +655,7 @@ fn found_span(
     coarse: &placement::Placed,
     factor: usize,
     options: &Options,
-    gaps: (Option<f64>, Option<f64>),
+    beside: edges::Beside,
 ) -> FoundSpan {
     let n = session.body.frame_count();
     let tempo = (coarse.end - coarse.start) as f64 / (m.teacher_frames.max(2) - 1) as f64;
@@ -667,7 +667,8 @@ fn found_span(
     };
     let (start, end, placings) = match options.criterion {
         Criterion::Features => {
-            let (start, end) = edges::place(&sf.student(), &m.edges, (p.start, p.end), tempo, gaps);
+            let (start, end) =
+                edges::place(&sf.student(), &m.edges, (p.start, p.end), tempo, beside);
             (
                 start.frame,
                 end.frame,

@@ -315,6 +315,14 @@ impl Placing {
     }
 }
 
+/// The student's time to the furi found before one and to the one found after it in
+/// her session (None: none there).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Beside {
+    pub before: Option<Seconds>,
+    pub after: Option<Seconds>,
+}
+
 /// One placed boundary.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Placed {
@@ -617,18 +625,18 @@ fn placed_by_pose_if_undecided(
 /// in the frames of the session a boundary near `guess` is placed from (`reach`
 /// either side): her copy of those frames and their first frame. None where the
 /// window is the session's own, or where `gap`, her time to the neighbouring furi
-/// beyond the boundary (seconds; None: none there), is shorter than
+/// beyond the boundary (None: none there), is shorter than
 /// [`SCALED_WINDOW_LEAST_GAP_S`] of the teacher's time.
 fn at_tempo(
     student: &Student<'_>,
     tempo: f64,
-    gap: Option<f64>,
+    gap: Option<Seconds>,
     (guess, reach): (usize, usize),
 ) -> Option<(usize, Features, Features)> {
     let rate = student.features.rate;
     let own = features::speed_half_window(rate);
     let k = ((features::SPEED_HALF_WINDOW_S * tempo * rate.0).round() as usize).max(1);
-    let short_ma = gap.is_some_and(|gap| gap / tempo < SCALED_WINDOW_LEAST_GAP_S);
+    let short_ma = gap.is_some_and(|gap| gap.0 / tempo < SCALED_WINDOW_LEAST_GAP_S);
     if k == own || short_ma {
         return None;
     }
@@ -648,7 +656,7 @@ fn place_edge_at_tempo(
     student: &Student<'_>,
     teacher: &Teacher,
     edge: Edge,
-    (guess, gap): (usize, Option<f64>),
+    (guess, gap): (usize, Option<Seconds>),
     tempo: f64,
     window: usize,
 ) -> Placed {
@@ -679,15 +687,15 @@ fn place_edge_at_tempo(
 }
 
 /// Both boundaries of a first-pass furi `(start, end)` (inclusive full-rate frames);
-/// `tempo` is its mean (session frames per teacher frame), `gaps` the student's time
-/// (seconds) to the furi before it and after it (None: none there). A furi whose
-/// placed boundaries would cross keeps the first pass's.
+/// `tempo` is its mean (session frames per teacher frame), `beside` the student's
+/// time to the furi found next to it. A furi whose placed boundaries would cross
+/// keeps the first pass's.
 pub fn place(
     student: &Student<'_>,
     teacher: &Teacher,
     (start, end): (usize, usize),
     tempo: f64,
-    gaps: (Option<f64>, Option<f64>),
+    beside: Beside,
 ) -> (Placed, Placed) {
     let rate = student.features.rate;
     let window = (rate.0 * WINDOW_S)
@@ -699,12 +707,21 @@ pub fn place(
                 student,
                 teacher,
                 Edge::Start,
-                (start, gaps.0),
+                (start, beside.before),
                 tempo,
                 window,
             )
         },
-        || place_edge_at_tempo(student, teacher, Edge::End, (end, gaps.1), tempo, window),
+        || {
+            place_edge_at_tempo(
+                student,
+                teacher,
+                Edge::End,
+                (end, beside.after),
+                tempo,
+                window,
+            )
+        },
     );
     if e.frame > s.frame {
         (s, e)
@@ -866,8 +883,8 @@ mod tests {
         // At the teacher's tempo, or a ma of less than a quarter second of her time
         // beyond the boundary: the session's own speeds.
         assert!(at_tempo(&student, 1.0, None, (1000, 300)).is_none());
-        assert!(at_tempo(&student, 1.25, Some(0.3), (1000, 300)).is_none());
-        assert!(at_tempo(&student, 1.25, Some(0.32), (1000, 300)).is_some());
+        assert!(at_tempo(&student, 1.25, Some(Seconds(0.3)), (1000, 300)).is_none());
+        assert!(at_tempo(&student, 1.25, Some(Seconds(0.32)), (1000, 300)).is_some());
     }
 
     #[test]
