@@ -581,16 +581,19 @@ fn teacher_edges(
         parts,
     );
     let furi_speed = features::mean_summed_speed(&own_speeds, parts, own_speeds.frames());
-    let outward =
-        |edge: Edge, inside: usize| outward_speeds(reference, (set, rate), frames, edge, inside);
-    let start = match outward(Edge::Start, start.template_frames()) {
-        Some((speeds, outside)) => start.with_outward(speeds, outside, (parts, furi_speed)),
-        None => start,
+    let with_outward = |teacher_edge: edges::TeacherEdge, edge: Edge| {
+        let inside = teacher_edge.template_frames();
+        match outward_speeds(reference, (set, rate), frames, edge, inside) {
+            Some((speeds, outside)) => {
+                teacher_edge.with_outward(speeds, outside, (parts, furi_speed))
+            }
+            None => teacher_edge,
+        }
     };
-    let end = match outward(Edge::End, end.template_frames()) {
-        Some((speeds, outside)) => end.with_outward(speeds, outside, (parts, furi_speed)),
-        None => end,
-    };
+    let (start, end) = (
+        with_outward(start, Edge::Start),
+        with_outward(end, Edge::End),
+    );
     let standing = features::mean_of_first(&standing_features, standing_frames);
     let standing_stillness = features::mean_summed_speed(
         &features::speeds(&standing_features, set),

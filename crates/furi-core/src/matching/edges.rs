@@ -75,6 +75,9 @@ const OUTWARD_COST_SHARE: f64 = 1.5;
 /// fits came nearer the truth by more than 0.02 s and none went further; at 1.15, 15
 /// and 5 (one 0.57 s off), at the whole band 18 and 8.
 const OUTWARD_TEMPO_BAND: f64 = 1.1;
+/// Not where her file goes on for less than this share of [`OUTWARD_S`]: a few
+/// frames outside tell nothing the template from the boundary does not.
+pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
 /// The student's part speeds at a boundary are fitted over the teacher's window
 /// times the furi's tempo (the window her template has as it is slid at that tempo:
 /// the same take played slower or faster is then seen through the same window of
@@ -84,9 +87,6 @@ const OUTWARD_TEMPO_BAND: f64 = 1.1;
 /// apart crossed by 0.04 s). Chosen on the dev splits among 0 (everywhere), 0.25,
 /// 0.5 and 1: see docs/matching.md.
 const SCALED_WINDOW_LEAST_GAP_S: f64 = 0.25;
-/// Not where her file goes on for less than this share of [`OUTWARD_S`]: a few
-/// frames outside tell nothing the template from the boundary does not.
-pub const OUTWARD_LEAST_SHARE: f64 = 0.5;
 
 /// How many frames at `rate` the distance to the pose is averaged over either side
 /// ([`PASS_SMOOTH_S`]), and so the scale the student's standing noise is measured at
@@ -154,6 +154,16 @@ pub struct Teacher {
     /// How fast she moves over the standing pose, as a share of how fast she
     /// moves over her furi (mean summed part speeds).
     pub standing_stillness: f64,
+}
+
+impl Teacher {
+    /// What her boundary `edge` is placed by.
+    fn edge(&self, edge: Edge) -> &TeacherEdge {
+        match edge {
+            Edge::Start => &self.start,
+            Edge::End => &self.end,
+        }
+    }
 }
 
 fn summed(row: &[f32], parts: usize) -> f64 {
@@ -243,10 +253,7 @@ impl TeacherEdge {
         if outside == 0 || speeds.frames() <= outside {
             return self;
         }
-        let moving = (0..outside)
-            .map(|j| summed(speeds.row(j), parts))
-            .sum::<f64>()
-            / outside as f64;
+        let moving = features::mean_summed_speed(&speeds, parts, outside);
         if moving >= STANDING_STILL_SHARE * furi_speed {
             self.outward = Some(Outward { speeds, outside });
         }
@@ -418,10 +425,7 @@ fn place_edge(
     window: usize,
 ) -> Placed {
     let rate = student.features.rate;
-    let of_edge = match edge {
-        Edge::Start => &teacher.start,
-        Edge::End => &teacher.end,
-    };
+    let of_edge = teacher.edge(edge);
     let speeds = Profile {
         series: student.speeds.series(),
         filled: &student.speeds.filled,
@@ -620,8 +624,9 @@ fn placed_by_pose_if_undecided(
     }
 }
 
-/// The student's part speeds fitted over [`features::speed_half_window`] times the
-/// furi's `tempo`, the window the teacher's template has as it is slid at that tempo,
+/// The student's part speeds fitted over the teacher's window
+/// ([`features::SPEED_HALF_WINDOW_S`]) times the furi's `tempo`, in whole frames: the
+/// window her template has as it is slid at that tempo,
 /// in the frames of the session a boundary near `guess` is placed from (`reach`
 /// either side): her copy of those frames and their first frame. None where the
 /// window is the session's own, or where `gap`, her time to the neighbouring furi
@@ -660,10 +665,7 @@ fn place_edge_at_tempo(
     tempo: f64,
     window: usize,
 ) -> Placed {
-    let of_edge = match edge {
-        Edge::Start => &teacher.start,
-        Edge::End => &teacher.end,
-    };
+    let of_edge = teacher.edge(edge);
     let rate = student.features.rate;
     // Every frame the fits read, and a second more: the window, the longer template
     // slid at the slowest tempo tried, the pass's reach and its sides.
